@@ -1,0 +1,575 @@
+//! The two-joint planar arm of chapters 7–8: rigid-arm dynamics (3.1)–(3.5), four muscle
+//! groups (7.1)–(7.3), the control-affine form (7.11)–(7.12) and the perturbation (8.1).
+
+use nalgebra::{Matrix2, SVector, Vector2};
+
+use crate::error::check;
+use crate::linalg::{inverse2, solve2};
+use crate::muscle::{AntagonisticPair, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
+use crate::plant::Plant;
+use crate::real::G_STANDARD;
+use crate::state::{JointLimits, JointState};
+use crate::{ModelError, Real};
+
+/// Index of each muscle group in `[T; 4]` pressure, status and coefficient arrays.
+pub mod muscle_index {
+    /// Shoulder bicep (agonist of `ΔP_s`, `P0bs + ΔP_s`).
+    pub const SHOULDER_BICEP: usize = 0;
+    /// Shoulder tricep (`P0ts − ΔP_s`).
+    pub const SHOULDER_TRICEP: usize = 1;
+    /// Elbow bicep (agonist of `ΔP_e`, `P0be + ΔP_e`).
+    pub const ELBOW_BICEP: usize = 2;
+    /// Elbow tricep (`P0te − ΔP_e`).
+    pub const ELBOW_TRICEP: usize = 3;
+}
+use muscle_index::*;
+
+/// The rigid two-link arm (3.1)–(3.5), `θ1` from the horizontal, gravity along `−y`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct RigidArm2<T> {
+    /// Link masses `m1, m2` (kg).
+    pub mass: [T; 2],
+    /// Link lengths `l1, l2` (m).
+    pub length: [T; 2],
+    /// Distances from each joint to its link's centre of mass `lc1, lc2` (m).
+    pub com: [T; 2],
+    /// Moments of inertia about the centres of mass `I1, I2` (kg·m²).
+    pub inertia: [T; 2],
+    /// Gravity (m/s²).
+    pub gravity: T,
+}
+
+impl<T: Real> Default for RigidArm2<T> {
+    /// Table 2: `l = 0.46` m, `m = 10` kg, `lc = l/2`, `I = m·lc²` [LQ04], `g = 9.81`.
+    fn default() -> Self {
+        let l = T::lit(0.46);
+        let m = T::lit(10.0);
+        let lc = l / T::lit(2.0);
+        Self { mass: [m; 2], length: [l; 2], com: [lc; 2], inertia: [m * lc * lc; 2], gravity: T::lit(G_STANDARD) }
+    }
+}
+
+impl<T: Real> RigidArm2<T> {
+    /// Checks every parameter (positive masses, lengths, inertias; `0 < lc ≤ l`).
+    pub fn validated(self) -> Result<Self, ModelError> {
+        const NAMES: [[&str; 2]; 4] =
+            [["mass[0]", "mass[1]"], ["length[0]", "length[1]"], ["com[0]", "com[1]"], ["inertia[0]", "inertia[1]"]];
+        for (v, names) in [self.mass, self.length, self.com].iter().zip(NAMES) {
+            check::positive(v[0], names[0])?;
+            check::positive(v[1], names[1])?;
+        }
+        check::non_negative(self.inertia[0], "inertia[0]")?;
+        check::non_negative(self.inertia[1], "inertia[1]")?;
+        check::non_negative(self.gravity, "gravity")?;
+        for i in 0..2 {
+            if self.com[i] > self.length[i] {
+                return Err(ModelError::OutOfRange(if i == 0 { "com[0]" } else { "com[1]" }));
+            }
+        }
+        Ok(self)
+    }
+
+    /// Inertia matrix `D(θ)` (3.2)–(3.3). `d12` keeps the `+ I2` that the printed (3.3b)
+    /// and (7.6) drop: the physically consistent matrix (spec section 4).
+    #[inline]
+    pub fn mass_matrix(&self, theta2: T) -> Matrix2<T> {
+        let [m1, m2] = self.mass;
+        let [l1, _] = self.length;
+        let [lc1, lc2] = self.com;
+        let [i1, i2] = self.inertia;
+        let c2 = theta2.cos();
+        let d11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + T::lit(2.0) * l1 * lc2 * c2) + i1 + i2;
+        let d12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
+        let d22 = m2 * lc2 * lc2 + i2;
+        Matrix2::new(d11, d12, d12, d22)
+    }
+
+    /// Coriolis/centrifugal matrix `C(θ, θ̇)` (3.4), (7.8), `h = −m2·l1·lc2·sin θ2`.
+    #[inline]
+    pub fn coriolis(&self, theta2: T, dtheta: &Vector2<T>) -> Matrix2<T> {
+        let h = -self.mass[1] * self.length[0] * self.com[1] * theta2.sin();
+        Matrix2::new(h * dtheta[1], h * (dtheta[0] + dtheta[1]), -h * dtheta[0], T::zero())
+    }
+
+    /// Gravity torques `f(θ)` (3.5), (7.9).
+    #[inline]
+    pub fn gravity_torque(&self, theta: &Vector2<T>) -> Vector2<T> {
+        let [m1, m2] = self.mass;
+        let [lc1, lc2] = self.com;
+        let g = self.gravity;
+        let c12 = (theta[0] + theta[1]).cos();
+        let f2 = m2 * lc2 * g * c12;
+        Vector2::new((m1 * lc1 + m2 * self.length[0]) * g * theta[0].cos() + f2, f2)
+    }
+
+    /// `C(θ, θ̇)·θ̇ + f(θ)`: everything but inertia and the applied torque.
+    #[inline]
+    pub fn bias_torque(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> Vector2<T> {
+        self.coriolis(theta[1], dtheta) * dtheta + self.gravity_torque(theta)
+    }
+
+    /// `θ̈ = D⁻¹(τ − C·θ̇ − f)`, the rigid arm alone (closed-form 2×2 solve).
+    #[inline]
+    pub fn forward_dynamics(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, torque: &Vector2<T>) -> Vector2<T> {
+        solve2(&self.mass_matrix(theta[1]), &(torque - self.bias_torque(theta, dtheta)))
+    }
+
+    /// `τ = D·θ̈ + C·θ̇ + f`.
+    #[inline]
+    pub fn inverse_dynamics(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, ddtheta: &Vector2<T>) -> Vector2<T> {
+        self.mass_matrix(theta[1]) * ddtheta + self.bias_torque(theta, dtheta)
+    }
+
+    /// Kinetic energy `½·θ̇ᵀ·D·θ̇` (J).
+    pub fn kinetic_energy(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> T {
+        (dtheta.transpose() * self.mass_matrix(theta[1]) * dtheta)[0] / T::lit(2.0)
+    }
+
+    /// Potential energy of both links (J), zero with the links horizontal at the shoulder.
+    pub fn potential_energy(&self, theta: &Vector2<T>) -> T {
+        let [m1, m2] = self.mass;
+        let [lc1, lc2] = self.com;
+        let y1 = lc1 * theta[0].sin();
+        let y2 = self.length[0] * theta[0].sin() + lc2 * (theta[0] + theta[1]).sin();
+        (m1 * y1 + m2 * y2) * self.gravity
+    }
+}
+
+/// Geometry of the four muscle groups (Table 2): pulley radii and pairs per joint.
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct MuscleGeometry<T> {
+    /// Shoulder pulley radius `r_s` (m).
+    pub shoulder_radius: T,
+    /// Elbow pulley radius `r_e` (m).
+    pub elbow_radius: T,
+    /// Matched muscle pairs at the shoulder `n_s`.
+    pub shoulder_pairs: T,
+    /// Matched muscle pairs at the elbow `n_e`.
+    pub elbow_pairs: T,
+}
+
+impl<T: Real> Default for MuscleGeometry<T> {
+    /// `r_s = 0.0762` m, `r_e = 0.0508` m, `n_s = 6`, `n_e = 3`.
+    fn default() -> Self {
+        Self {
+            shoulder_radius: T::lit(0.0762),
+            elbow_radius: T::lit(0.0508),
+            shoulder_pairs: T::lit(6.0),
+            elbow_pairs: T::lit(3.0),
+        }
+    }
+}
+
+/// `θ̈ = a + G·ΔP` (7.11)–(7.12).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ArmAffine<T: Real> {
+    /// Drift `a = D⁻¹(−C·θ̇ − f + τ0)` (rad/s²).
+    pub a: Vector2<T>,
+    /// Input matrix `G = D⁻¹·diag(τ1s, τ1e)` (rad/s² per kPa).
+    pub g: Matrix2<T>,
+}
+
+/// All four muscle groups' pressures after allocation, with which ones clipped.
+#[derive(Copy, Clone, Debug, PartialEq, Default)]
+pub struct ArmPressures<T> {
+    /// Applied pressures, indexed by [`muscle_index`] (kPa).
+    pub pressures: [T; 4],
+    /// Whether each group's command was outside its limits.
+    pub clipped: [bool; 4],
+}
+
+/// The arm driven by four muscle groups (chapters 7–8), the simulated plant and the
+/// controller's model alike (with different coefficient sets).
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Arm2<T: Real> {
+    rigid: RigidArm2<T>,
+    geometry: MuscleGeometry<T>,
+    muscles: [MuscleCoefficients<T>; 4],
+    shoulder: AntagonisticPair<T>,
+    elbow: AntagonisticPair<T>,
+    limits: JointLimits<T, 2>,
+}
+
+impl<T: Real> Arm2<T> {
+    /// A checked arm. `muscles` is indexed by [`muscle_index`]; `shoulder` and `elbow`
+    /// carry the nominal pressures `P0bs, P0ts` and `P0be, P0te` (7.2)–(7.3) and limits.
+    pub fn try_new(
+        rigid: RigidArm2<T>,
+        geometry: MuscleGeometry<T>,
+        muscles: [MuscleCoefficients<T>; 4],
+        shoulder: AntagonisticPair<T>,
+        elbow: AntagonisticPair<T>,
+    ) -> Result<Self, ModelError> {
+        let rigid = rigid.validated()?;
+        check::positive(geometry.shoulder_radius, "shoulder_radius")?;
+        check::positive(geometry.elbow_radius, "elbow_radius")?;
+        check::positive(geometry.shoulder_pairs, "shoulder_pairs")?;
+        check::positive(geometry.elbow_pairs, "elbow_pairs")?;
+        let mut checked = muscles;
+        for m in checked.iter_mut() {
+            *m = m.validated()?;
+        }
+        let half_pi = T::frac_pi_2();
+        Ok(Self {
+            rigid,
+            geometry,
+            muscles: checked,
+            shoulder: AntagonisticPair::try_new(
+                shoulder.nominal_agonist,
+                shoulder.nominal_antagonist,
+                shoulder.limits,
+            )?,
+            elbow: AntagonisticPair::try_new(elbow.nominal_agonist, elbow.nominal_antagonist, elbow.limits)?,
+            limits: JointLimits { lower: Vector2::new(-half_pi, T::zero()), upper: Vector2::new(half_pi, T::pi()) },
+        })
+    }
+
+    /// The dissertation's nominal pressures `P0bs = P0te = 310.3`, `P0ts = 449.6`,
+    /// `P0be = 310.5` kPa, with `limits` on every muscle.
+    pub fn dissertation_pairs(limits: PressureLimits<T>) -> (AntagonisticPair<T>, AntagonisticPair<T>) {
+        (
+            AntagonisticPair { nominal_agonist: T::lit(310.3), nominal_antagonist: T::lit(449.6), limits },
+            AntagonisticPair { nominal_agonist: T::lit(310.5), nominal_antagonist: T::lit(310.3), limits },
+        )
+    }
+
+    /// Table 2 arm with the given muscle sets and the dissertation's pressures and limits.
+    pub fn with_sets(shoulder: MuscleCoefficients<T>, elbow: MuscleCoefficients<T>) -> Result<Self, ModelError> {
+        let (s, e) = Self::dissertation_pairs(PressureLimits::default());
+        Self::try_new(RigidArm2::default(), MuscleGeometry::default(), [shoulder, shoulder, elbow, elbow], s, e)
+    }
+
+    /// The controller's model: Table 2 arm, nominal coefficients everywhere.
+    pub fn nominal() -> Self {
+        let n = MuscleCoefficients::nominal();
+        Self::with_sets(n, n).unwrap_or_else(|_| unreachable_arm())
+    }
+
+    /// The simulated "actual" arm of chapters 7–8: Table 3 shoulder and elbow sets.
+    pub fn table3() -> Self {
+        Self::with_sets(MuscleCoefficients::table3_shoulder(), MuscleCoefficients::table3_elbow())
+            .unwrap_or_else(|_| unreachable_arm())
+    }
+
+    /// This arm with other end stops (default `(−π/2, π/2) × (0, π)`).
+    pub fn with_joint_limits(mut self, limits: JointLimits<T, 2>) -> Self {
+        self.limits = limits;
+        self
+    }
+
+    /// This arm with other pressure limits on every muscle.
+    pub fn with_pressure_limits(mut self, limits: PressureLimits<T>) -> Result<Self, ModelError> {
+        let limits = PressureLimits::try_new(limits.min, limits.max)?;
+        self.shoulder.limits = limits;
+        self.elbow.limits = limits;
+        Ok(self)
+    }
+
+    /// The rigid arm.
+    pub fn rigid(&self) -> &RigidArm2<T> {
+        &self.rigid
+    }
+
+    /// Pulley radii and pair counts.
+    pub fn geometry(&self) -> &MuscleGeometry<T> {
+        &self.geometry
+    }
+
+    /// The shoulder pair (bicep agonist) and the elbow pair.
+    pub fn pairs(&self) -> (&AntagonisticPair<T>, &AntagonisticPair<T>) {
+        (&self.shoulder, &self.elbow)
+    }
+
+    /// Contractions and rates `[(x, ẋ); 4]` by [`muscle_index`] [LQ04 (3.2)–(3.3)]:
+    /// `x_bs = r_s(π/2 − θ1)`, `x_ts = r_s(θ1 + π/2)`, `x_be = r_e·θ2`, `x_te = r_e(π − θ2)`.
+    #[inline]
+    pub fn contractions(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> [(T, T); 4] {
+        let rs = self.geometry.shoulder_radius;
+        let re = self.geometry.elbow_radius;
+        let h = T::frac_pi_2();
+        [
+            (rs * (h - theta[0]), -rs * dtheta[0]),
+            (rs * (theta[0] + h), rs * dtheta[0]),
+            (re * theta[1], re * dtheta[1]),
+            (re * (T::pi() - theta[1]), -re * dtheta[1]),
+        ]
+    }
+
+    /// Joint torques of the muscles (7.1): `τ_s = n_s·r_s·(φ_ts − φ_bs)`,
+    /// `τ_e = n_e·r_e·(φ_be − φ_te)`.
+    #[inline]
+    pub fn muscle_torque(
+        &self,
+        theta: &Vector2<T>,
+        dtheta: &Vector2<T>,
+        pressures: &[T; 4],
+        status: &[Inflation; 4],
+    ) -> Vector2<T> {
+        let x = self.contractions(theta, dtheta);
+        let phi = |i: usize| self.muscles[i].force(pressures[i], x[i].0, x[i].1, status[i]);
+        let g = &self.geometry;
+        Vector2::new(
+            g.shoulder_pairs * g.shoulder_radius * (phi(SHOULDER_TRICEP) - phi(SHOULDER_BICEP)),
+            g.elbow_pairs * g.elbow_radius * (phi(ELBOW_BICEP) - phi(ELBOW_TRICEP)),
+        )
+    }
+
+    /// `∂τ/∂ΔP = diag(τ1s, τ1e)`: τ1s = n_s·r_s·[−2F1 + K1(x_ts + x_bs) + B1ts·ẋ_ts + B1bs·ẋ_bs],
+    /// τ1e = n_e·r_e·[2F1 − K1(x_be + x_te) − B1be·ẋ_be − B1te·ẋ_te] (the corrected
+    /// (7.10c)–(7.10d), spec section 4), for per-group coefficients.
+    #[inline]
+    pub fn torque_gain(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, status: &[Inflation; 4]) -> Vector2<T> {
+        let x = self.contractions(theta, dtheta);
+        let d = |i: usize| self.muscles[i].force_per_kpa(x[i].0, x[i].1, status[i]);
+        let g = &self.geometry;
+        Vector2::new(
+            -g.shoulder_pairs * g.shoulder_radius * (d(SHOULDER_TRICEP) + d(SHOULDER_BICEP)),
+            g.elbow_pairs * g.elbow_radius * (d(ELBOW_BICEP) + d(ELBOW_TRICEP)),
+        )
+    }
+
+    /// The nominal pressures `[P0bs, P0ts, P0be, P0te]`.
+    pub fn nominal_pressures(&self) -> [T; 4] {
+        [
+            self.shoulder.nominal_agonist,
+            self.shoulder.nominal_antagonist,
+            self.elbow.nominal_agonist,
+            self.elbow.nominal_antagonist,
+        ]
+    }
+
+    /// Allocates `ΔP = (ΔP_s, ΔP_e)` to the four groups and clamps each (7.2)–(7.3).
+    #[inline]
+    pub fn allocate(&self, dp: &Vector2<T>) -> ArmPressures<T> {
+        let s: PairPressures<T> = self.shoulder.allocate(dp[0]);
+        let e: PairPressures<T> = self.elbow.allocate(dp[1]);
+        ArmPressures {
+            pressures: [s.agonist, s.antagonist, e.agonist, e.antagonist],
+            clipped: [s.agonist_clipped, s.antagonist_clipped, e.agonist_clipped, e.antagonist_clipped],
+        }
+    }
+
+    /// The control-affine form `θ̈ = a + G·ΔP` (7.11) at the given statuses, exact for
+    /// unclamped pressures (the force is affine in pressure).
+    #[inline]
+    pub fn affine(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, status: &[Inflation; 4]) -> ArmAffine<T> {
+        let d = self.rigid.mass_matrix(theta[1]);
+        let tau0 = self.muscle_torque(theta, dtheta, &self.nominal_pressures(), status);
+        let a = solve2(&d, &(tau0 - self.rigid.bias_torque(theta, dtheta)));
+        let t1 = self.torque_gain(theta, dtheta, status);
+        let dinv_det = T::one() / crate::linalg::det2(&d);
+        // D⁻¹·diag(t1): columns of D⁻¹ scaled.
+        let g = Matrix2::new(
+            d[(1, 1)] * dinv_det * t1[0],
+            -d[(0, 1)] * dinv_det * t1[1],
+            -d[(1, 0)] * dinv_det * t1[0],
+            d[(0, 0)] * dinv_det * t1[1],
+        );
+        ArmAffine { a, g }
+    }
+
+    /// `θ̈` for a differential-pressure command `ΔP`, allocated and clamped, plus `N` (8.1).
+    #[inline]
+    pub fn qdd(
+        &self,
+        theta: &Vector2<T>,
+        dtheta: &Vector2<T>,
+        dp: &Vector2<T>,
+        status: &[Inflation; 4],
+        perturbation: &Vector2<T>,
+    ) -> Vector2<T> {
+        let p = self.allocate(dp).pressures;
+        self.joint_acceleration(theta, dtheta, &p, status) + perturbation
+    }
+
+    /// `θ̈` for applied pressures.
+    #[inline]
+    pub fn joint_acceleration(
+        &self,
+        theta: &Vector2<T>,
+        dtheta: &Vector2<T>,
+        pressures: &[T; 4],
+        status: &[Inflation; 4],
+    ) -> Vector2<T> {
+        self.rigid.forward_dynamics(theta, dtheta, &self.muscle_torque(theta, dtheta, pressures, status))
+    }
+
+    /// The true rest pose at nominal pressures (`ΔP = 0`, `θ̇ = 0`): the root of
+    /// `τ_muscle(θ) = f(θ)` nearest `guess`, by damped Newton with a finite-difference
+    /// Jacobian. Offline (iterative): not for the real-time path.
+    pub fn rest_pose(&self, guess: Vector2<T>) -> Result<Vector2<T>, ModelError> {
+        let zero = Vector2::zeros();
+        let p0 = self.nominal_pressures();
+        let st = [Inflation::Inflating; 4];
+        let residual = |q: &Vector2<T>| self.muscle_torque(q, &zero, &p0, &st) - self.rigid.gravity_torque(q);
+        let mut q = guess;
+        let eps = T::lit(1e-6);
+        for _ in 0..100 {
+            let r = residual(&q);
+            if r.norm() < T::lit(1e-9) {
+                return Ok(q);
+            }
+            let mut jac = Matrix2::zeros();
+            for j in 0..2 {
+                let mut dq = Vector2::zeros();
+                dq[j] = eps;
+                let col = (residual(&(q + dq)) - residual(&(q - dq))) / (T::lit(2.0) * eps);
+                jac.set_column(j, &col);
+            }
+            let inv = inverse2(&jac, T::lit(1e-14)).ok_or(ModelError::Singular("rest_pose jacobian"))?;
+            let step = inv * r;
+            q -= step;
+            if !q.iter().all(|x| x.is_finite()) {
+                break;
+            }
+        }
+        let r = residual(&q);
+        if r.norm() < T::lit(1e-6) {
+            Ok(q)
+        } else {
+            Err(ModelError::OutOfRange("rest_pose: no equilibrium found"))
+        }
+    }
+}
+
+#[cold]
+fn unreachable_arm<T: Real>() -> Arm2<T> {
+    // The built-in parameter sets are valid by construction; kept panic-free anyway.
+    let n = MuscleCoefficients::nominal();
+    let (s, e) = Arm2::dissertation_pairs(PressureLimits::default());
+    Arm2 {
+        rigid: RigidArm2::default(),
+        geometry: MuscleGeometry::default(),
+        muscles: [n; 4],
+        shoulder: s,
+        elbow: e,
+        limits: JointLimits::unlimited(),
+    }
+}
+
+impl<T: Real> Plant<T, 2, 4> for Arm2<T> {
+    #[inline]
+    fn acceleration(
+        &self,
+        x: &JointState<T, 2>,
+        pressures: &[T; 4],
+        status: &[Inflation; 4],
+        perturbation: &SVector<T, 2>,
+    ) -> SVector<T, 2> {
+        self.joint_acceleration(&x.position, &x.velocity, pressures, status) + perturbation
+    }
+
+    fn joint_limits(&self) -> &JointLimits<T, 2> {
+        &self.limits
+    }
+
+    fn muscles(&self) -> [MuscleCoefficients<T>; 4] {
+        self.muscles
+    }
+
+    fn with_muscles(&self, muscles: [MuscleCoefficients<T>; 4]) -> Self {
+        Self { muscles, ..*self }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rk4::rk4_step;
+
+    const ST: [Inflation; 4] = [Inflation::Inflating, Inflation::Deflating, Inflation::Deflating, Inflation::Inflating];
+
+    #[test]
+    fn rigid_arm_conserves_energy() {
+        let arm = RigidArm2::<f64>::default();
+        let mut x = JointState::new(Vector2::new(0.3, 1.2), Vector2::new(1.0, -2.0));
+        let e0 = arm.kinetic_energy(&x.position, &x.velocity) + arm.potential_energy(&x.position);
+        for _ in 0..1000 {
+            x = rk4_step(&x, 1e-3, |s| arm.forward_dynamics(&s.position, &s.velocity, &Vector2::zeros()));
+        }
+        let e1 = arm.kinetic_energy(&x.position, &x.velocity) + arm.potential_energy(&x.position);
+        assert!((e1 - e0).abs() < 1e-6 * e0.abs().max(1.0), "{e0} -> {e1}");
+    }
+
+    #[test]
+    fn mass_matrix_is_lagrangian() {
+        // Euler–Lagrange check: D is the Hessian of T w.r.t. θ̇, and C·θ̇ + f equals
+        // d/dt ∂L/∂θ̇ − ∂L/∂θ − D·θ̈ computed by finite differences.
+        let arm = RigidArm2::<f64>::default();
+        let (q, qd) = (Vector2::new(0.4, 0.9), Vector2::new(-0.7, 1.3));
+        // Kinetic energy from the links' centre-of-mass velocities, independent of D.
+        let kinetic = |q: &Vector2<f64>, qd: &Vector2<f64>| {
+            let [m1, m2] = arm.mass;
+            let [l1, _] = arm.length;
+            let [lc1, lc2] = arm.com;
+            let [i1, i2] = arm.inertia;
+            let (a, b) = (q[0], q[0] + q[1]);
+            let v1 = Vector2::new(-lc1 * a.sin(), lc1 * a.cos()) * qd[0];
+            let v2 = Vector2::new(-l1 * a.sin(), l1 * a.cos()) * qd[0]
+                + Vector2::new(-lc2 * b.sin(), lc2 * b.cos()) * (qd[0] + qd[1]);
+            0.5 * (m1 * v1.norm_squared() + m2 * v2.norm_squared() + i1 * qd[0].powi(2) + i2 * (qd[0] + qd[1]).powi(2))
+        };
+        assert!((kinetic(&q, &qd) - arm.kinetic_energy(&q, &qd)).abs() < 1e-12, "D is the kinetic-energy Hessian");
+        let lag = |q: &Vector2<f64>, qd: &Vector2<f64>| kinetic(q, qd) - arm.potential_energy(q);
+        let e = 1e-5;
+        // ∂L/∂θ
+        let mut dl_dq = Vector2::zeros();
+        for j in 0..2 {
+            let mut d = Vector2::zeros();
+            d[j] = e;
+            dl_dq[j] = (lag(&(q + d), &qd) - lag(&(q - d), &qd)) / (2.0 * e);
+        }
+        // d/dt (D(q)·q̇) with q̈ = 0 is (dD/dt)·q̇.
+        let ddt = (arm.mass_matrix(q[1] + e * qd[1]) - arm.mass_matrix(q[1] - e * qd[1])) / (2.0 * e) * qd;
+        let bias = ddt - dl_dq;
+        assert!((bias - arm.bias_torque(&q, &qd)).norm() < 1e-6, "{bias} vs {}", arm.bias_torque(&q, &qd));
+    }
+
+    #[test]
+    fn affine_form_matches_plant_and_jacobian() {
+        let arm = Arm2::<f64>::table3();
+        let (q, qd) = (Vector2::new(-0.5, 1.4), Vector2::new(0.3, -0.6));
+        let af = arm.affine(&q, &qd, &ST);
+        let dp = Vector2::new(40.0, -25.0);
+        let direct = arm.qdd(&q, &qd, &dp, &ST, &Vector2::zeros());
+        assert!((af.a + af.g * dp - direct).norm() < 1e-9);
+        // G by central differences of the plant.
+        let h = 1e-3;
+        for j in 0..2 {
+            let mut d = Vector2::zeros();
+            d[j] = h;
+            let col = (arm.qdd(&q, &qd, &(dp + d), &ST, &Vector2::zeros())
+                - arm.qdd(&q, &qd, &(dp - d), &ST, &Vector2::zeros()))
+                / (2.0 * h);
+            assert!((col - af.g.column(j)).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn rest_pose_is_computed_not_assumed() {
+        let q = Arm2::<f64>::nominal()
+            .rest_pose(Vector2::new(-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2))
+            .unwrap();
+        let arm = Arm2::<f64>::nominal();
+        let r =
+            arm.muscle_torque(&q, &Vector2::zeros(), &arm.nominal_pressures(), &ST) - arm.rigid().gravity_torque(&q);
+        assert!(r.norm() < 1e-6);
+        // Not exactly the (−π/4, π/2) the text states.
+        assert!((q - Vector2::new(-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2)).norm() > 1e-3, "{q}");
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let mut rigid = RigidArm2::<f64>::default();
+        rigid.mass[1] = 0.0;
+        let (s, e) = Arm2::dissertation_pairs(PressureLimits::default());
+        let n = MuscleCoefficients::nominal();
+        let err = Arm2::try_new(rigid, MuscleGeometry::default(), [n; 4], s, e).unwrap_err();
+        assert_eq!(err, ModelError::NotPositive("mass[1]"));
+    }
+}

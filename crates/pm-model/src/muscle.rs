@@ -1,0 +1,344 @@
+//! The pneumatic muscle (McKibben actuator): three-element model (5.1)–(5.2),
+//! inflation status, valid pressure range and antagonistic pairs (6.3), (7.2)–(7.3).
+
+use crate::error::check;
+use crate::real::clamp;
+use crate::{ModelError, Real};
+
+/// Lower end of the pressure range where the coefficients of (5.2) are valid (30 psi).
+pub const PRESSURE_MIN_KPA: f64 = 206.8;
+/// Upper end of the pressure range where the coefficients of (5.2) are valid (90 psi).
+pub const PRESSURE_MAX_KPA: f64 = 620.5;
+
+/// Whether a muscle is being inflated or deflated: picks the damping coefficients.
+///
+/// Spec section 1: inflating while its pressure rises, deflating while it falls, kept
+/// when the pressure does not change; initially inflating.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Inflation {
+    /// Pressure rising (or initial state): `B = B0i + B1i·P`.
+    #[default]
+    Inflating,
+    /// Pressure falling: `B = B0d + B1d·P`.
+    Deflating,
+}
+
+impl Inflation {
+    /// The status after the pressure moved from `previous` to `next`.
+    #[inline]
+    pub fn after<T: Real>(self, previous: T, next: T) -> Self {
+        if next > previous {
+            Self::Inflating
+        } else if next < previous {
+            Self::Deflating
+        } else {
+            self
+        }
+    }
+}
+
+/// The eight coefficients of the three-element muscle model (5.2), with `P` in kPa:
+/// `F = F0 + F1·P` (N), `K = K0 + K1·P` (N/m), `B = B0 + B1·P` (N·s/m), with separate
+/// damping for inflation and deflation.
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct MuscleCoefficients<T> {
+    /// Contractile force at zero pressure `F0` (N).
+    pub f0: T,
+    /// Contractile force per kPa `F1` (N/kPa).
+    pub f1: T,
+    /// Spring coefficient at zero pressure `K0` (N/m).
+    pub k0: T,
+    /// Spring coefficient per kPa `K1`.
+    pub k1: T,
+    /// Damping at zero pressure while inflating `B0i` (N·s/m).
+    pub b0_inflate: T,
+    /// Damping per kPa while inflating `B1i`.
+    pub b1_inflate: T,
+    /// Damping at zero pressure while deflating `B0d` (N·s/m).
+    pub b0_deflate: T,
+    /// Damping per kPa while deflating `B1d`.
+    pub b1_deflate: T,
+}
+
+impl<T: Real> MuscleCoefficients<T> {
+    /// The order of [`as_array`](Self::as_array) and [`from_array`](Self::from_array).
+    pub const NAMES: [&'static str; 8] =
+        ["f0", "f1", "k0", "k1", "b0_inflate", "b1_inflate", "b0_deflate", "b1_deflate"];
+
+    /// The nominal set (5.2), identified at Wright-Patterson AFB [41].
+    pub fn nominal() -> Self {
+        Self::from_f64([179.2, 1.39, 5.71, 0.0307, 1.01, 0.00691, 0.6, -0.000803])
+    }
+
+    /// Table 3 "actual" elbow set (chapter 8), used by the simulated arm's elbow muscles.
+    pub fn table3_elbow() -> Self {
+        Self::from_f64([258.0, 1.67, 7.70, 0.0218, 0.965, 0.00402, 0.811, -0.000853])
+    }
+
+    /// Table 3 "actual" shoulder set. The printed `B1d = −5.07` lost its exponent;
+    /// `−5.07e−4` is the value within ±50 % of nominal (spec section 1).
+    pub fn table3_shoulder() -> Self {
+        Self::from_f64([153.0, 0.763, 7.17, 0.0428, 0.794, 0.00519, 0.860, -0.000507])
+    }
+
+    fn from_f64(c: [f64; 8]) -> Self {
+        Self::from_array(c.map(T::lit))
+    }
+
+    /// Builds a set from the eight numbers in the order of [`NAMES`](Self::NAMES),
+    /// unchecked (use [`try_new`](Self::try_new) for user input).
+    pub fn from_array(c: [T; 8]) -> Self {
+        Self {
+            f0: c[0],
+            f1: c[1],
+            k0: c[2],
+            k1: c[3],
+            b0_inflate: c[4],
+            b1_inflate: c[5],
+            b0_deflate: c[6],
+            b1_deflate: c[7],
+        }
+    }
+
+    /// The eight numbers in the order of [`NAMES`](Self::NAMES).
+    pub fn as_array(&self) -> [T; 8] {
+        [self.f0, self.f1, self.k0, self.k1, self.b0_inflate, self.b1_inflate, self.b0_deflate, self.b1_deflate]
+    }
+
+    /// A checked set: every coefficient finite; `F1 > 0` (pressure must add force, or
+    /// the muscle is not an actuator). Any sign is accepted for the others, since users
+    /// identify their own muscles.
+    pub fn try_new(c: [T; 8]) -> Result<Self, ModelError> {
+        for (x, name) in c.iter().zip(Self::NAMES) {
+            check::finite(*x, name)?;
+        }
+        check::positive(c[1], "f1")?;
+        Ok(Self::from_array(c))
+    }
+
+    /// Validates an existing set (see [`try_new`](Self::try_new)).
+    pub fn validated(self) -> Result<Self, ModelError> {
+        Self::try_new(self.as_array())
+    }
+
+    /// Every coefficient multiplied by `factor` (the heat drift of section 5.2).
+    pub fn scaled(&self, factor: T) -> Self {
+        Self::from_array(self.as_array().map(|c| c * factor))
+    }
+
+    /// Each coefficient multiplied by its own factor (`c_i·(1 + u_i)` draws).
+    pub fn perturbed(&self, factors: [T; 8]) -> Self {
+        let mut c = self.as_array();
+        for (ci, fi) in c.iter_mut().zip(factors) {
+            *ci *= fi;
+        }
+        Self::from_array(c)
+    }
+
+    /// Damping coefficients `(B0, B1)` for the given status.
+    #[inline]
+    pub fn damping(&self, status: Inflation) -> (T, T) {
+        match status {
+            Inflation::Inflating => (self.b0_inflate, self.b1_inflate),
+            Inflation::Deflating => (self.b0_deflate, self.b1_deflate),
+        }
+    }
+
+    /// The force on the load (5.1): `φ = F(P) − K(P)·x − B(P)·ẋ`, with contraction `x`
+    /// (m, positive as the muscle shortens) and contraction rate `ẋ` (m/s).
+    #[inline]
+    pub fn force(&self, pressure: T, x: T, x_dot: T, status: Inflation) -> T {
+        let (b0, b1) = self.damping(status);
+        (self.f0 + self.f1 * pressure) - (self.k0 + self.k1 * pressure) * x - (b0 + b1 * pressure) * x_dot
+    }
+
+    /// `∂φ/∂P = F1 − K1·x − B1·ẋ`: the force gained per kPa (exact, φ is affine in P).
+    #[inline]
+    pub fn force_per_kpa(&self, x: T, x_dot: T, status: Inflation) -> T {
+        let (_, b1) = self.damping(status);
+        self.f1 - self.k1 * x - b1 * x_dot
+    }
+}
+
+/// A valid pressure interval `[min, max]` (kPa); commanded pressures are clamped into it.
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct PressureLimits<T> {
+    /// Lowest pressure applied (kPa).
+    pub min: T,
+    /// Highest pressure applied (kPa); may be `+∞` for unbounded studies.
+    pub max: T,
+}
+
+impl<T: Real> Default for PressureLimits<T> {
+    /// The model's valid range 206.8–620.5 kPa (30–90 psi).
+    fn default() -> Self {
+        Self { min: T::lit(PRESSURE_MIN_KPA), max: T::lit(PRESSURE_MAX_KPA) }
+    }
+}
+
+impl<T: Real> PressureLimits<T> {
+    /// Checked limits: `min` finite, `max` finite or `+∞`, `min ≤ max`.
+    pub fn try_new(min: T, max: T) -> Result<Self, ModelError> {
+        check::finite(min, "pressure_limits.min")?;
+        if max.is_nan() || max == -T::infinity() {
+            return Err(ModelError::NonFinite("pressure_limits.max"));
+        }
+        if min > max {
+            return Err(ModelError::InvertedLimits("pressure_limits"));
+        }
+        Ok(Self { min, max })
+    }
+
+    /// Limits `[0, +∞)`, used by the chapter 6 (6.9) scenarios (spec section 3).
+    pub fn non_negative() -> Self {
+        Self { min: T::zero(), max: T::infinity() }
+    }
+
+    /// `p` clamped into the limits (NaN goes to `min`).
+    #[inline]
+    pub fn clamp(&self, p: T) -> T {
+        clamp(p, self.min, self.max)
+    }
+
+    /// `true` if `p` is strictly inside neither bound, i.e. clamping changes it.
+    #[inline]
+    pub fn clips(&self, p: T) -> bool {
+        !(p >= self.min && p <= self.max)
+    }
+}
+
+/// Pressures of an antagonistic pair after allocation and clamping.
+#[derive(Copy, Clone, Debug, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct PairPressures<T> {
+    /// Pressure applied to the agonist ("bicep"), `P0b + Δp`, clamped (kPa).
+    pub agonist: T,
+    /// Pressure applied to the antagonist ("tricep"), `P0t − Δp`, clamped (kPa).
+    pub antagonist: T,
+    /// The agonist's command was outside the limits.
+    pub agonist_clipped: bool,
+    /// The antagonist's command was outside the limits.
+    pub antagonist_clipped: bool,
+}
+
+/// An antagonistic pair driven by one differential pressure `Δp` (6.3), (7.2)–(7.3):
+/// agonist `P0b + Δp`, antagonist `P0t − Δp`, each clamped. This is the one place where
+/// a command becomes muscle pressures.
+#[derive(Copy, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct AntagonisticPair<T> {
+    /// Nominal agonist pressure `P0b` (kPa).
+    pub nominal_agonist: T,
+    /// Nominal antagonist pressure `P0t` (kPa).
+    pub nominal_antagonist: T,
+    /// Limits applied to both muscles.
+    pub limits: PressureLimits<T>,
+}
+
+impl<T: Real> AntagonisticPair<T> {
+    /// A checked pair: nominal pressures finite and non-negative, limits valid.
+    pub fn try_new(nominal_agonist: T, nominal_antagonist: T, limits: PressureLimits<T>) -> Result<Self, ModelError> {
+        check::non_negative(nominal_agonist, "nominal_agonist")?;
+        check::non_negative(nominal_antagonist, "nominal_antagonist")?;
+        let limits = PressureLimits::try_new(limits.min, limits.max)?;
+        Ok(Self { nominal_agonist, nominal_antagonist, limits })
+    }
+
+    /// Allocates `Δp` to the two muscles and clamps each. A NaN `Δp` gives the nominal
+    /// pressures (clamped), so the plant never sees NaN.
+    #[inline]
+    pub fn allocate(&self, dp: T) -> PairPressures<T> {
+        let dp = if dp.is_nan() { T::zero() } else { dp };
+        let a = self.nominal_agonist + dp;
+        let b = self.nominal_antagonist - dp;
+        PairPressures {
+            agonist: self.limits.clamp(a),
+            antagonist: self.limits.clamp(b),
+            agonist_clipped: self.limits.clips(a),
+            antagonist_clipped: self.limits.clips(b),
+        }
+    }
+
+    /// The range of `Δp` for which neither muscle clips: `[max(min−P0b, P0t−max),
+    /// min(max−P0b, P0t−min)]` (may be empty when the nominal pressures are extreme).
+    pub fn dp_range(&self) -> (T, T) {
+        let lo = (self.limits.min - self.nominal_agonist).max(self.nominal_antagonist - self.limits.max);
+        let hi = (self.limits.max - self.nominal_agonist).min(self.nominal_antagonist - self.limits.min);
+        (lo, hi)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn force_law_matches_5_2() {
+        let c = MuscleCoefficients::<f64>::nominal();
+        // F(300) = 179.2 + 417 = 596.2; K(300)·0.01 = (5.71 + 9.21)·0.01; B_i(300)·0.1.
+        let phi = c.force(300.0, 0.01, 0.1, Inflation::Inflating);
+        let expect = 596.2 - 14.92 * 0.01 - (1.01 + 2.073) * 0.1;
+        assert!((phi - expect).abs() < 1e-12);
+        let phid = c.force(300.0, 0.0, 0.1, Inflation::Deflating);
+        assert!((phid - (596.2 - (0.6 - 0.2409) * 0.1)).abs() < 1e-12);
+        // ∂φ/∂P by finite difference.
+        let h = 1e-3;
+        let fd = (c.force(300.0 + h, 0.02, -0.3, Inflation::Deflating)
+            - c.force(300.0 - h, 0.02, -0.3, Inflation::Deflating))
+            / (2.0 * h);
+        assert!((fd - c.force_per_kpa(0.02, -0.3, Inflation::Deflating)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn status_follows_pressure_direction() {
+        let s = Inflation::Inflating;
+        assert_eq!(s.after(300.0, 299.0), Inflation::Deflating);
+        assert_eq!(Inflation::Deflating.after(300.0, 300.0), Inflation::Deflating);
+        assert_eq!(Inflation::Deflating.after(300.0_f32, 301.0), Inflation::Inflating);
+    }
+
+    #[test]
+    fn constructors_name_bad_parameters() {
+        let mut c = MuscleCoefficients::<f64>::nominal().as_array();
+        c[3] = f64::NAN;
+        assert_eq!(MuscleCoefficients::try_new(c), Err(ModelError::NonFinite("k1")));
+        c[3] = 0.0307;
+        c[1] = -1.0;
+        assert_eq!(MuscleCoefficients::try_new(c), Err(ModelError::NotPositive("f1")));
+        assert_eq!(PressureLimits::try_new(600.0, 200.0), Err(ModelError::InvertedLimits("pressure_limits")));
+        assert_eq!(PressureLimits::try_new(f64::NAN, 200.0), Err(ModelError::NonFinite("pressure_limits.min")));
+        assert!(PressureLimits::try_new(0.0, f64::INFINITY).is_ok());
+        assert!(AntagonisticPair::try_new(-1.0, 300.0, PressureLimits::default()).is_err());
+    }
+
+    #[test]
+    fn allocation_clamps_and_flags() {
+        let pair = AntagonisticPair::try_new(310.3, 449.6, PressureLimits::default()).unwrap();
+        let p = pair.allocate(400.0);
+        assert_eq!(p.agonist, PRESSURE_MAX_KPA);
+        assert_eq!(p.antagonist, PRESSURE_MIN_KPA);
+        assert!(p.agonist_clipped && p.antagonist_clipped);
+        let q = pair.allocate(f64::NAN);
+        assert_eq!((q.agonist, q.antagonist), (310.3, 449.6));
+        let (lo, hi) = pair.dp_range();
+        assert!((lo - (-103.5)).abs() < 1e-9 && (hi - 242.8).abs() < 1e-9);
+        assert!(!pair.allocate(hi).agonist_clipped);
+    }
+
+    #[test]
+    fn table3_sets_within_50_percent_of_nominal() {
+        let n = MuscleCoefficients::<f64>::nominal().as_array();
+        for set in [MuscleCoefficients::<f64>::table3_elbow(), MuscleCoefficients::table3_shoulder()] {
+            for (a, b) in set.as_array().iter().zip(n) {
+                let r = a / b;
+                assert!((0.5..=1.5).contains(&r), "{a} vs {b}");
+            }
+        }
+    }
+}

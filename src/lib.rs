@@ -1,0 +1,3 @@
+//! pmctl
+pub use pm_control as control;
+pub use pm_model as model;
