@@ -185,7 +185,6 @@ pub struct ArmPressures<T> {
 /// The arm driven by four muscle groups (chapters 7–8), the simulated plant and the
 /// controller's model alike (with different coefficient sets).
 #[derive(Copy, Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Arm2<T: Real> {
     rigid: RigidArm2<T>,
     geometry: MuscleGeometry<T>,

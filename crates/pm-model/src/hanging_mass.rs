@@ -13,7 +13,6 @@ use crate::{ModelError, Real};
 /// A mass `M` hanging from one muscle: `M·ẍ + B(P)·ẋ + K(P)·x = F(P) − M·g` (5.1),
 /// with `x` the contraction (m).
 #[derive(Copy, Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct HangingMass<T: Real> {
     muscle: MuscleCoefficients<T>,
     mass: T,

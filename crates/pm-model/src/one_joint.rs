@@ -13,7 +13,7 @@ use crate::{ModelError, Real};
 /// Geometry and load of the limb (chapter 6 defaults in [`Default`]).
 #[derive(Copy, Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct LimbGeometry<T> {
     /// Distance from the joint to the load `L` (m).
     pub load_arm: T,
@@ -43,7 +43,7 @@ impl<T: Real> Default for LimbGeometry<T> {
 /// The chapter 6 multiplicative uncertainty: `f_true = (1+δ_f)·f`, `b_true = (1+δ_b)·b`.
 #[derive(Copy, Clone, Debug, PartialEq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(deny_unknown_fields, default))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct LimbUncertainty<T> {
     /// Relative error of the drift term `δ_f`.
     pub delta_f: T,
@@ -64,7 +64,6 @@ pub struct LimbAffine<T> {
 /// `x_b = a(1 − cos θ)`, `x_t = a(1 + cos θ)` (the printed signs are flipped; spec section 3),
 /// `I·θ̈ = φ_b·a·sin θ − φ_t·r − M·g·L·sin θ` (6.1), `I = M·L²`.
 #[derive(Copy, Clone, Debug, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct OneJointLimb<T: Real> {
     geometry: LimbGeometry<T>,
     bicep: MuscleCoefficients<T>,
