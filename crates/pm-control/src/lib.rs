@@ -2,18 +2,20 @@
 #![doc = include_str!("../README.md")]
 
 pub mod allocate;
-pub mod closed_loop;
-pub mod metrics;
-pub mod reference;
-pub mod scenario;
 mod arm_model;
+pub mod closed_loop;
+#[cfg(feature = "std")]
+pub mod config;
 pub mod controller;
 pub mod fuzzy;
 pub mod ismc;
 pub mod label;
+pub mod metrics;
 pub mod output;
 mod params;
 pub mod pid;
+pub mod reference;
+pub mod scenario;
 pub mod sliding2;
 pub mod smc1;
 pub mod state_feedback;

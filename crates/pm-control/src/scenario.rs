@@ -506,6 +506,24 @@ impl Scenario {
         Ok(self)
     }
 
+    /// The tracking bound `Φ_i/λ_i` of Theorems 1 and 3 and (7.24) where the controller
+    /// has one (SMC; FSMC with its smallest bandwidth), `None` otherwise.
+    pub fn theorem_bound(&self) -> Option<[f64; 2]> {
+        match &self.controller {
+            ControllerSpec::Smc1(p) => Some([p.boundary_layer / p.lambda, 0.0]),
+            ControllerSpec::Smc(p) | ControllerSpec::Fsmc(p) => {
+                let lambda = match &p.bandwidth {
+                    crate::sliding2::BandwidthLaw::Constant { lambda } => *lambda,
+                    crate::sliding2::BandwidthLaw::Fuzzy { joints } => {
+                        joints.map(|j| j.bandwidths.iter().fold(f64::INFINITY, |a, b| a.min(*b)))
+                    }
+                };
+                Some([p.boundary_layer[0] / lambda[0], p.boundary_layer[1] / lambda[1]])
+            }
+            _ => None,
+        }
+    }
+
     /// Number of control periods.
     pub fn periods(&self) -> usize {
         let n = self.sim.duration / self.sim.dt;
@@ -610,9 +628,8 @@ fn pad<T: Real, const N: usize, const K: usize>(v: &SVector<T, N>) -> [T; K] {
 
 fn pad_arr<X: Copy, const M: usize, const K: usize>(v: &[X; M], fill: X) -> [X; K] {
     let mut out = [fill; K];
-    for i in 0..M.min(K) {
-        out[i] = v[i];
-    }
+    let n = M.min(K);
+    out[..n].copy_from_slice(&v[..n]);
     out
 }
 

@@ -398,42 +398,79 @@ impl<T: Real> Arm2<T> {
         self.rigid.forward_dynamics(theta, dtheta, &self.muscle_torque(theta, dtheta, pressures, status))
     }
 
-    /// The true rest pose at nominal pressures (`ΔP = 0`, `θ̇ = 0`): the root of
-    /// `τ_muscle(θ) = f(θ)` nearest `guess`, by damped Newton with a finite-difference
-    /// Jacobian. Offline (iterative): not for the real-time path.
-    pub fn rest_pose(&self, guess: Vector2<T>) -> Result<Vector2<T>, ModelError> {
+    /// Where the unforced arm comes to rest at nominal pressures (`ΔP = 0`), from `start`:
+    /// computed, not assumed (the text's (−π/4, π/2) is not an equilibrium of these
+    /// numbers). Dynamic relaxation — the arm's own dynamics plus artificial damping
+    /// `−ζ·θ̇` (which changes no equilibrium), with the end stops — followed by Newton
+    /// polishing when the pose is interior. Offline and iterative: not for the real-time path.
+    pub fn rest_pose(&self, start: Vector2<T>) -> Result<RestPose<T>, ModelError> {
         let zero = Vector2::zeros();
         let p0 = self.nominal_pressures();
         let st = [Inflation::Inflating; 4];
         let residual = |q: &Vector2<T>| self.muscle_torque(q, &zero, &p0, &st) - self.rigid.gravity_torque(q);
-        let mut q = guess;
+        let zeta = T::lit(8.0);
+        let h = T::lit(0.002);
+        let mut x = JointState::at_rest(start);
+        let mut on_stop = [false; 2];
+        for _ in 0..200_000 {
+            x = crate::rk4::rk4_step(&x, h, |s| {
+                self.joint_acceleration(&s.position, &s.velocity, &p0, &st) - s.velocity * zeta
+            });
+            on_stop = self.limits.apply(&mut x);
+            if !x.is_finite() {
+                return Err(ModelError::NonFinite("rest_pose"));
+            }
+            if x.velocity.norm() < T::lit(1e-9) {
+                break;
+            }
+        }
+        let q = if on_stop[0] || on_stop[1] { x.position } else { self.equilibrium(x.position).unwrap_or(x.position) };
+        Ok(RestPose { position: q, on_stop, residual_torque: residual(&q) })
+    }
+}
+
+impl<T: Real> Arm2<T> {
+    /// An interior static equilibrium at nominal pressures near `guess` (`τ_muscle(θ) = f(θ)`),
+    /// by Newton with a finite-difference Jacobian; `None` if none is found inside the
+    /// joint limits. It may be unstable: [`rest_pose`](Self::rest_pose) says where the arm
+    /// actually settles.
+    pub fn equilibrium(&self, guess: Vector2<T>) -> Option<Vector2<T>> {
+        let zero = Vector2::zeros();
+        let p0 = self.nominal_pressures();
+        let st = [Inflation::Inflating; 4];
+        let residual = |q: &Vector2<T>| self.muscle_torque(q, &zero, &p0, &st) - self.rigid.gravity_torque(q);
         let eps = T::lit(1e-6);
-        for _ in 0..100 {
+        let mut q = guess;
+        for _ in 0..50 {
             let r = residual(&q);
-            if r.norm() < T::lit(1e-9) {
-                return Ok(q);
+            if r.norm() < T::lit(1e-10) {
+                break;
             }
             let mut jac = Matrix2::zeros();
             for j in 0..2 {
                 let mut dq = Vector2::zeros();
                 dq[j] = eps;
-                let col = (residual(&(q + dq)) - residual(&(q - dq))) / (T::lit(2.0) * eps);
-                jac.set_column(j, &col);
+                jac.set_column(j, &((residual(&(q + dq)) - residual(&(q - dq))) / (T::lit(2.0) * eps)));
             }
-            let inv = inverse2(&jac, T::lit(1e-14)).ok_or(ModelError::Singular("rest_pose jacobian"))?;
-            let step = inv * r;
-            q -= step;
-            if !q.iter().all(|x| x.is_finite()) {
-                break;
+            q -= inverse2(&jac, T::lit(1e-14))? * r;
+            if !q.iter().all(|v| v.is_finite()) {
+                return None;
             }
         }
-        let r = residual(&q);
-        if r.norm() < T::lit(1e-6) {
-            Ok(q)
-        } else {
-            Err(ModelError::OutOfRange("rest_pose: no equilibrium found"))
-        }
+        (residual(&q).norm() < T::lit(1e-6) && self.limits.contains(&q)).then_some(q)
     }
+}
+
+/// Where the unforced arm rests (see [`Arm2::rest_pose`]).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct RestPose<T: Real> {
+    /// Joint angles (rad).
+    pub position: Vector2<T>,
+    /// Joints resting against an end stop (no interior equilibrium for them).
+    pub on_stop: [bool; 2],
+    /// Net static torque `τ_muscle − f` at the pose (zero for an interior equilibrium;
+    /// pointing into the stop otherwise), N·m.
+    pub residual_torque: Vector2<T>,
 }
 
 #[cold]
@@ -551,15 +588,23 @@ mod tests {
 
     #[test]
     fn rest_pose_is_computed_not_assumed() {
-        let q = Arm2::<f64>::nominal()
-            .rest_pose(Vector2::new(-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2))
-            .unwrap();
-        let arm = Arm2::<f64>::nominal();
+        let start = Vector2::new(-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2);
+        // Table 3 arm: an interior equilibrium exists (forearm near vertical), not the
+        // text's (−π/4, π/2), and it is unstable: the arm settles on its stops.
+        let arm = Arm2::<f64>::table3();
+        let q = arm.equilibrium(start).unwrap();
         let r =
             arm.muscle_torque(&q, &Vector2::zeros(), &arm.nominal_pressures(), &ST) - arm.rigid().gravity_torque(&q);
         assert!(r.norm() < 1e-6);
-        // Not exactly the (−π/4, π/2) the text states.
-        assert!((q - Vector2::new(-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2)).norm() > 1e-3, "{q}");
+        assert!((q[0] + q[1] - core::f64::consts::FRAC_PI_2).abs() < 0.05, "{q}");
+        assert!((q - start).norm() > 0.1, "{q}");
+        let rest = arm.rest_pose(start).unwrap();
+        assert!(rest.on_stop[0] && rest.on_stop[1], "{rest:?}");
+        // Nominal arm: the shoulder's nominal torque (≈ 88 N·m) exceeds what gravity can
+        // balance, so there is no interior equilibrium and the shoulder rests on its stop.
+        assert!(Arm2::<f64>::nominal().equilibrium(start).is_none());
+        let rest = Arm2::<f64>::nominal().rest_pose(start).unwrap();
+        assert!(rest.on_stop[0] && rest.residual_torque[0] > 0.0, "{rest:?}");
     }
 
     #[test]

@@ -10,13 +10,13 @@ pub mod linalg;
 pub mod muscle;
 pub mod one_joint;
 pub mod path;
-pub mod random;
 pub mod plant;
+pub mod random;
 pub mod real;
 pub mod rk4;
 pub mod state;
 
-pub use arm2::{Arm2, ArmAffine, RigidArm2};
+pub use arm2::{Arm2, ArmAffine, RestPose, RigidArm2};
 pub use error::ModelError;
 pub use hanging_mass::HangingMass;
 pub use kinematics::Planar2Link;

@@ -151,7 +151,10 @@ mod tests {
         assert!((power / 1000.0 - 1.0).abs() < 0.05, "power {power}");
         assert!(mean.abs() < 1.0, "mean {mean}");
         assert!(GaussianPerturbation::<f64, 2>::from_dbw(f64::NAN, 0).is_err());
-        assert_eq!(GaussianPerturbation::<f64, 2>::from_dbw(f64::NEG_INFINITY, 0).unwrap().sample(), nalgebra::Vector2::<f64>::zeros());
+        assert_eq!(
+            GaussianPerturbation::<f64, 2>::from_dbw(f64::NEG_INFINITY, 0).unwrap().sample(),
+            nalgebra::Vector2::<f64>::zeros()
+        );
     }
 
     #[test]

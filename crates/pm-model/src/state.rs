@@ -120,4 +120,3 @@ impl<T: Real, const N: usize> JointLimits<T, N> {
         (0..N).all(|i| position[i] > self.lower[i] && position[i] < self.upper[i])
     }
 }
-
