@@ -64,8 +64,12 @@ impl<T: Real, const N: usize, const M: usize> CommandMemory<T, N, M> {
             out.faults.insert(Faults::NON_FINITE_COMMAND);
         }
         let (p, sat) = allocator.allocate(&out.command);
+        // No status change on the first command: the plant keeps its initial status
+        // (inflating) over period 0, so the controller's model must too (closed_loop::run).
         for i in 0..M {
-            self.status[i] = self.status[i].after(self.pressures[i], p[i]);
+            if self.started {
+                self.status[i] = self.status[i].after(self.pressures[i], p[i]);
+            }
         }
         self.pressures = p;
         self.command = out.command;

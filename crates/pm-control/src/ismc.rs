@@ -87,6 +87,8 @@ pub struct IsmcState<T: Real> {
     pub switching: Vector2<T>,
     /// Which muscles were clamped in the previous period.
     pub saturated: [bool; 4],
+    /// Whether `offset` holds `λ1·e(0) + ė(0)` of the first usable measurement.
+    pub anchored: bool,
 }
 
 impl<T: Real> IntegralSmc<T> {
@@ -120,6 +122,7 @@ impl<T: Real> Controller<T, 2, 4> for IntegralSmc<T> {
             last_error: Vector2::zeros(),
             switching: Vector2::zeros(),
             saturated: [false; 4],
+            anchored: false,
         }
     }
 
@@ -135,7 +138,7 @@ impl<T: Real> Controller<T, 2, 4> for IntegralSmc<T> {
         }
         let (e, ed) = errors(x, r);
         let mut out_faults = Faults::NONE;
-        if st.memory.started {
+        if st.anchored {
             let half = self.dt / T::lit(2.0);
             for i in 0..2 {
                 let inc = (e[i] + st.last_error[i]) * half;
@@ -150,6 +153,7 @@ impl<T: Real> Controller<T, 2, 4> for IntegralSmc<T> {
             }
         } else {
             st.offset = self.lambda1.component_mul(&e) + ed;
+            st.anchored = true;
         }
         st.last_error = e;
         let s = ed + self.lambda1.component_mul(&e) + self.lambda2.component_mul(&st.integral) - st.offset;

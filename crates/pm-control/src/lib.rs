@@ -14,7 +14,6 @@ pub mod metrics;
 pub mod output;
 mod params;
 pub mod pid;
-pub mod reference;
 pub mod scenario;
 pub mod sliding2;
 pub mod smc1;
@@ -26,6 +25,8 @@ pub use ismc::{AntiWindup, IntegralSmc, IsmcParams};
 pub use output::{ControlOutput, Faults};
 pub use pid::{Pid, PidJointParams, PidParams};
 pub use pm_model;
+/// Joint references (moved to `pm-model`; re-exported for convenience).
+pub use pm_model::reference;
 pub use pm_model::{ModelError, Real};
 pub use sliding2::{BandwidthLaw, FuzzyBandwidthParams, SlidingMode2, SlidingModeParams};
 pub use smc1::{Smc1, Smc1Params};

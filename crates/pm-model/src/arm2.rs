@@ -213,6 +213,18 @@ impl<T: Real> Arm2<T> {
         for m in checked.iter_mut() {
             *m = m.validated()?;
         }
+        // At rest τ1 = n·r·(∓2F1 ± K1·r·π) (x_t + x_b = r·π): if it vanishes, G is singular
+        // and the joint cannot be controlled by its differential pressure.
+        for (i, r, name) in [
+            (SHOULDER_BICEP, geometry.shoulder_radius, "G: shoulder muscles have no authority (2·F1 = K1·r_s·π)"),
+            (ELBOW_BICEP, geometry.elbow_radius, "G: elbow muscles have no authority (2·F1 = K1·r_e·π)"),
+        ] {
+            let gain =
+                (checked[i].f1 + checked[i + 1].f1) - (checked[i].k1 + checked[i + 1].k1) * r * T::pi() / T::lit(2.0);
+            if gain.abs() <= T::lit(1e-9) * (checked[i].f1 + checked[i + 1].f1) {
+                return Err(ModelError::Singular(name));
+            }
+        }
         let half_pi = T::frac_pi_2();
         Ok(Self {
             rigid,
@@ -615,5 +627,11 @@ mod tests {
         let n = MuscleCoefficients::nominal();
         let err = Arm2::try_new(rigid, MuscleGeometry::default(), [n; 4], s, e).unwrap_err();
         assert_eq!(err, ModelError::NotPositive("mass[1]"));
+        // A muscle set whose pressure gain cancels at the shoulder: 2·F1 = K1·r_s·π.
+        let mut c = n.as_array();
+        c[3] = 2.0 * c[1] / (0.0762 * core::f64::consts::PI);
+        let dead = MuscleCoefficients::try_new(c).unwrap();
+        let err = Arm2::try_new(RigidArm2::default(), MuscleGeometry::default(), [dead, dead, n, n], s, e).unwrap_err();
+        assert!(matches!(err, ModelError::Singular(_)), "{err:?}");
     }
 }

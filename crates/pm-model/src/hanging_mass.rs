@@ -35,12 +35,16 @@ impl<T: Real> HangingMass<T> {
     pub fn try_new(muscle: MuscleCoefficients<T>, mass: T, gravity: T) -> Result<Self, ModelError> {
         let muscle = muscle.validated()?;
         check::positive(muscle.k0, "k0")?;
-        Ok(Self {
+        let model = Self {
             muscle,
             mass: check::positive(mass, "mass")?,
             gravity: check::positive(gravity, "gravity")?,
             limits: JointLimits::unlimited(),
-        })
+        };
+        if model.input_gain() == T::zero() {
+            return Err(ModelError::Singular("input gain of (5.8b): pressure does not act at the equilibrium"));
+        }
+        Ok(model)
     }
 
     /// The chapter 5 setting: nominal muscle, `g = 9.8`, mass `mass` (kg).

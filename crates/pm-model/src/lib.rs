@@ -13,6 +13,7 @@ pub mod path;
 pub mod plant;
 pub mod random;
 pub mod real;
+pub mod reference;
 pub mod rk4;
 pub mod state;
 

@@ -4,9 +4,10 @@
 use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use nalgebra::{SVector, Vector1};
-use pm_model::kinematics::Planar2Link;
-use pm_model::path::EndEffectorPath;
-use pm_model::{JointReference, ModelError, Real};
+
+use crate::kinematics::Planar2Link;
+use crate::path::EndEffectorPath;
+use crate::{JointReference, ModelError, Real};
 
 /// A source of joint references, evaluated once per control period.
 pub trait ReferenceSource<T: Real, const N: usize> {

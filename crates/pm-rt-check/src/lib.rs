@@ -1,0 +1,279 @@
+//! The no-std / no-heap link check (docs/realtime.md, guarantee 1).
+//!
+//! A `#![no_std]` `#![no_main]` static library with its own panic handler, built with
+//! `panic = "abort"`, that constructs and steps every controller in `f32` and advances every
+//! plant by RK4, through `#[no_mangle] extern "C"` functions so that the code is really
+//! compiled and kept. What fails the build:
+//!
+//! * a dependency on `std` anywhere in the graph: `std` brings its own `panic_impl`, which
+//!   collides with [`panic`] below ("found duplicate lang item `panic_impl`");
+//! * a dependency on `alloc`: nothing here defines a `#[global_allocator]`, so rustc
+//!   refuses to produce the library ("no global memory allocator found but one is
+//!   required").
+//!
+//! `.ci/realtime-checks.sh` also lists the library's undefined symbols and fails on any
+//! allocator, `std` or unwinding symbol, and links it into a small C program
+//! (`c/main.c`) that calls every function.
+//!
+//! All inputs and outputs are fixed-size `f32` arrays passed by reference, so the C side
+//! needs no Rust types. Every function returns 0 on success and a small positive code for
+//! a construction error.
+#![no_std]
+#![no_main]
+
+use core::panic::PanicInfo;
+
+use nalgebra::{Vector1, Vector2};
+use pm_control::closed_loop::{run, LoopSettings, StepRecord};
+use pm_control::fuzzy::Mamdani;
+use pm_control::pid::{Pid, PidJointParams, PidParams};
+use pm_control::reference::{PathReference, ReferenceSource};
+use pm_control::scenario::{run_scenario, ControllerKind, Scenario, ScenarioName};
+use pm_control::{
+    Controller, IntegralSmc, IsmcParams, SlidingMode2, SlidingModeParams, Smc1, Smc1Params, StateFeedback,
+    StateFeedbackParams,
+};
+use pm_model::random::GaussianPerturbation;
+use pm_model::rk4::rk4_step;
+use pm_model::{
+    Arm2, HangingMass, Inflation, JointReference, JointState, OneJointLimb, Planar2Link, Plant, PressureLimits,
+    SinusoidalPath,
+};
+
+/// The library's own panic handler. The real-time functions are proven panic-free
+/// separately (`no-panic/`); this only satisfies the `no_std` contract.
+#[panic_handler]
+fn panic(_info: &PanicInfo) -> ! {
+    loop {
+        core::hint::spin_loop();
+    }
+}
+
+/// Error code of a failed construction.
+const BUILD_ERROR: u8 = 1;
+/// Error code of a scenario that cannot be run (unknown index, wrong controller).
+const SCENARIO_ERROR: u8 = 2;
+
+fn state2(x: &[f32; 4]) -> JointState<f32, 2> {
+    JointState::new(Vector2::new(x[0], x[1]), Vector2::new(x[2], x[3]))
+}
+
+fn reference2(r: &[f32; 6]) -> JointReference<f32, 2> {
+    JointReference {
+        position: Vector2::new(r[0], r[1]),
+        velocity: Vector2::new(r[2], r[3]),
+        acceleration: Vector2::new(r[4], r[5]),
+    }
+}
+
+fn state1(x: &[f32; 2]) -> JointState<f32, 1> {
+    JointState::new(Vector1::new(x[0]), Vector1::new(x[1]))
+}
+
+fn reference1(r: &[f32; 3]) -> JointReference<f32, 1> {
+    JointReference { position: Vector1::new(r[0]), velocity: Vector1::new(r[1]), acceleration: Vector1::new(r[2]) }
+}
+
+/// Steps a two-joint controller `periods` times (at least once) on the measurement `x`
+/// `[θ1, θ2, θ̇1, θ̇2]` and reference `r` `[θ*, θ̇*, θ̈*]`, writing the last pressures.
+fn step2<C: Controller<f32, 2, 4>>(c: &C, x: &[f32; 4], r: &[f32; 6], periods: u32, out: &mut [f32; 4]) -> u8 {
+    let mut st = c.initial_state();
+    let (x, r) = (state2(x), reference2(r));
+    let mut o = c.step(&mut st, &x, &r);
+    for _ in 1..periods {
+        o = c.step(&mut st, &x, &r);
+    }
+    *out = o.pressures;
+    o.faults.0 << 2
+}
+
+/// Two-joint ISMC (chapter 8 defaults), nominal arm model, 10 ms.
+#[no_mangle]
+pub extern "C" fn pm_ismc_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressures: &mut [f32; 4]) -> u8 {
+    match IntegralSmc::try_build(Arm2::<f32>::nominal(), &IsmcParams::default(), 0.01) {
+        Ok(c) => step2(&c, x, r, periods, pressures),
+        Err(_) => BUILD_ERROR,
+    }
+}
+
+/// Two-joint SMC (`Λ = 5`, `Φ = 1`, `k = 50`).
+#[no_mangle]
+pub extern "C" fn pm_smc2_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressures: &mut [f32; 4]) -> u8 {
+    match SlidingMode2::try_build(Arm2::<f32>::nominal(), &SlidingModeParams::smc(), 0.01) {
+        Ok(c) => step2(&c, x, r, periods, pressures),
+        Err(_) => BUILD_ERROR,
+    }
+}
+
+/// Two-joint fuzzy SMC (chapter 7).
+#[no_mangle]
+pub extern "C" fn pm_fsmc_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressures: &mut [f32; 4]) -> u8 {
+    match SlidingMode2::try_build(Arm2::<f32>::nominal(), &SlidingModeParams::fsmc(), 0.01) {
+        Ok(c) => step2(&c, x, r, periods, pressures),
+        Err(_) => BUILD_ERROR,
+    }
+}
+
+/// Two-joint PID (bandwidth 5 rad/s from the nominal input gains at `x`).
+#[no_mangle]
+pub extern "C" fn pm_pid2_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressures: &mut [f32; 4]) -> u8 {
+    let arm = Arm2::<f32>::nominal();
+    let g = arm.affine(&Vector2::new(x[0], x[1]), &Vector2::zeros(), &[Inflation::Inflating; 4]).g;
+    let (s, e) = arm.pairs();
+    let joint = |b: f32, lo: f32, hi: f32| PidJointParams::from_bandwidth(f64::from(b), 5.0, f64::from(lo), f64::from(hi));
+    let (slo, shi) = s.dp_range();
+    let (elo, ehi) = e.dp_range();
+    let params = PidParams { joints: [joint(g[(0, 0)], slo, shi), joint(g[(1, 1)], elo, ehi)] };
+    match Pid::<f32, _, 2>::try_build(&params, [*s, *e], &arm.nominal_pressures(), 0.01) {
+        Ok(c) => step2(&c, x, r, periods, pressures),
+        Err(_) => BUILD_ERROR,
+    }
+}
+
+/// Single-joint SMC (6.6) for the chapter 6 limb (14.6 kg); `x` `[θ, θ̇]`, `r` `[θ*, θ̇*, θ̈*]`.
+#[no_mangle]
+pub extern "C" fn pm_smc1_f32(x: &[f32; 2], r: &[f32; 3], periods: u32, pressures: &mut [f32; 2]) -> u8 {
+    let Ok(limb) = OneJointLimb::<f32>::chapter6(14.6, PressureLimits::default()) else {
+        return BUILD_ERROR;
+    };
+    let Ok(c) = Smc1::try_build(limb, &Smc1Params::default(), 0.01) else {
+        return BUILD_ERROR;
+    };
+    let mut st = c.initial_state();
+    let (x, r) = (state1(x), reference1(r));
+    let mut o = c.step(&mut st, &x, &r);
+    for _ in 1..periods {
+        o = c.step(&mut st, &x, &r);
+    }
+    *pressures = o.pressures;
+    o.faults.0 << 2
+}
+
+/// Chapter 5 state feedback; `x` `[x, ẋ]` (m), `r` the reference contraction.
+#[no_mangle]
+pub extern "C" fn pm_state_feedback_f32(x: &[f32; 2], r: &[f32; 3], periods: u32, pressure: &mut f32) -> u8 {
+    let Ok(c) = StateFeedback::<f32>::try_build(&StateFeedbackParams::default(), 0.01) else {
+        return BUILD_ERROR;
+    };
+    let mut st = c.initial_state();
+    let (x, r) = (state1(x), reference1(r));
+    let mut o = c.step(&mut st, &x, &r);
+    for _ in 1..periods {
+        o = c.step(&mut st, &x, &r);
+    }
+    *pressure = o.pressures[0];
+    o.faults.0 << 2
+}
+
+/// The chapter 7 fuzzy bandwidth `λ_f(e)`.
+#[no_mangle]
+pub extern "C" fn pm_fuzzy_bandwidth_f32(e: f32) -> f32 {
+    Mamdani::<f32, 3>::dissertation().bandwidth(e)
+}
+
+/// Joint reference by inverse kinematics of the circle (7.38) at `t`: `[θ*, θ̇*, θ̈*]`.
+#[no_mangle]
+pub extern "C" fn pm_circle_reference_f32(t: f32, r: &mut [f32; 6]) -> u8 {
+    let reference = PathReference { kinematics: Planar2Link::<f32>::default(), path: SinusoidalPath::circle_7_38() };
+    match reference.reference(t) {
+        Ok(j) => {
+            *r = [j.position[0], j.position[1], j.velocity[0], j.velocity[1], j.acceleration[0], j.acceleration[1]];
+            0
+        }
+        Err(_) => BUILD_ERROR,
+    }
+}
+
+/// One RK4 step `h` of the Table 3 arm at pressures `p` (statuses inflating), in place.
+#[no_mangle]
+pub extern "C" fn pm_arm2_rk4_f32(x: &mut [f32; 4], p: &[f32; 4], h: f32) {
+    let arm = Arm2::<f32>::table3();
+    let st = [Inflation::Inflating; 4];
+    let n = Vector2::zeros();
+    let s = rk4_step(&state2(x), h, |s| arm.acceleration(s, p, &st, &n));
+    *x = [s.position[0], s.position[1], s.velocity[0], s.velocity[1]];
+}
+
+/// One RK4 step of the chapter 6 limb at pressures `p`, in place.
+#[no_mangle]
+pub extern "C" fn pm_one_joint_rk4_f32(x: &mut [f32; 2], p: &[f32; 2], h: f32) -> u8 {
+    let Ok(limb) = OneJointLimb::<f32>::chapter6(14.6, PressureLimits::default()) else {
+        return BUILD_ERROR;
+    };
+    let st = [Inflation::Inflating; 2];
+    let n = Vector1::zeros();
+    let s = rk4_step(&state1(x), h, |s| limb.acceleration(s, p, &st, &n));
+    *x = [s.position[0], s.velocity[0]];
+    0
+}
+
+/// One RK4 step of the chapter 5 hanging mass (91.6 kg) at pressure `p`, in place.
+#[no_mangle]
+pub extern "C" fn pm_hanging_mass_rk4_f32(x: &mut [f32; 2], p: f32, h: f32) -> u8 {
+    let Ok(m) = HangingMass::<f32>::chapter5(91.6) else {
+        return BUILD_ERROR;
+    };
+    let st = [Inflation::Inflating];
+    let n = Vector1::zeros();
+    let s = rk4_step(&state1(x), h, |s| m.acceleration(s, &[p], &st, &n));
+    *x = [s.position[0], s.velocity[0]];
+    0
+}
+
+/// The closed loop of the benchmarks: ISMC on the Table 3 arm tracking the circle (7.38)
+/// through inverse kinematics each period, `periods` periods of 10 ms from `x`
+/// (updated in place); writes the largest tracking error of each joint.
+#[no_mangle]
+pub extern "C" fn pm_arm2_closed_loop_f32(x: &mut [f32; 4], periods: u32, max_error: &mut [f32; 2]) -> u8 {
+    let Ok(c) = IntegralSmc::try_build(Arm2::<f32>::nominal(), &IsmcParams::default(), 0.01) else {
+        return BUILD_ERROR;
+    };
+    let plant = Arm2::<f32>::table3();
+    let reference = PathReference { kinematics: Planar2Link::<f32>::default(), path: SinusoidalPath::circle_7_38() };
+    let mut noise = GaussianPerturbation::<f32, 2>::none();
+    let mut worst = [0.0f32; 2];
+    let mut sink = |rec: &StepRecord<f32, 2, 4>| {
+        for i in 0..2 {
+            let e = (rec.state.position[i] - rec.reference.position[i]).abs();
+            if e > worst[i] {
+                worst[i] = e;
+            }
+        }
+    };
+    let summary = run(
+        &plant,
+        &c,
+        &reference,
+        state2(x),
+        LoopSettings { periods: periods as usize, substeps: 1 },
+        &mut noise,
+        None,
+        &mut sink,
+    );
+    let f = summary.final_state;
+    *x = [f.position[0], f.position[1], f.velocity[0], f.velocity[1]];
+    *max_error = worst;
+    u8::from(summary.diverged) << 3
+}
+
+/// Runs built-in scenario `scenario` (index into `ScenarioName::ALL`) with controller
+/// `controller` (index into `ControllerKind::ALL`) in `f32` through the scenario runner,
+/// writing the metrics' maximum error per joint after the transient.
+#[no_mangle]
+pub extern "C" fn pm_scenario_f32(scenario: u32, controller: u32, max_error: &mut [f32; 2]) -> u8 {
+    let (Some(&name), Some(&kind)) =
+        (ScenarioName::ALL.get(scenario as usize), ControllerKind::ALL.get(controller as usize))
+    else {
+        return SCENARIO_ERROR;
+    };
+    let Ok(sc) = Scenario::builtin(name).with_controller(kind) else {
+        return SCENARIO_ERROR;
+    };
+    match run_scenario::<f32, _>(&sc, |_| {}) {
+        Ok(o) => {
+            *max_error = [o.metrics.max_error[0] as f32, o.metrics.max_error[1] as f32];
+            u8::from(o.diverged) << 3
+        }
+        Err(_) => BUILD_ERROR,
+    }
+}

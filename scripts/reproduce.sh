@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Sets up (virtualenv + pmctl built from source) and reproduces the dissertation's
+# simulations: figures and REPORT.md in ${1:-out/reproduction}.
+set -euo pipefail
+. "$(dirname "$0")/env.sh"
+out="${1:-out/reproduction}"
+pmctl reproduce --out "$out"
+echo "report: $out/REPORT.md"
