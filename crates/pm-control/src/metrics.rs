@@ -83,6 +83,9 @@ pub struct MetricsAccumulator<const N: usize> {
     sq_error: [f64; N],
     sq_command: [f64; N],
     window_count: usize,
+    limit_count: usize,
+    invalid_count: usize,
+    stop_count: [usize; N],
     last_command: Option<[f64; N]>,
 }
 
@@ -111,6 +114,9 @@ impl<const N: usize> MetricsAccumulator<N> {
             sq_error: [0.0; N],
             sq_command: [0.0; N],
             window_count: 0,
+            limit_count: 0,
+            invalid_count: 0,
+            stop_count: [0; N],
             last_command: None,
         }
     }
@@ -118,6 +124,13 @@ impl<const N: usize> MetricsAccumulator<N> {
     /// The metrics so far.
     pub fn finish(&self) -> Metrics<N> {
         let mut m = self.m;
+        // Times from counts (exact multiples of dt, no accumulated rounding).
+        let t = |count: usize| count as f64 * self.dt;
+        m.time_at_pressure_limit = t(self.limit_count);
+        m.time_outside_valid_pressure = t(self.invalid_count);
+        for i in 0..N {
+            m.time_at_joint_stop[i] = t(self.stop_count[i]);
+        }
         let n = m.periods.max(1) as f64;
         let w = self.window_count.max(1) as f64;
         let duration = m.periods as f64 * self.dt;
@@ -159,16 +172,16 @@ impl<T: Real, const N: usize, const M: usize> Sink<T, N, M> for MetricsAccumulat
                 self.m.chattering[i] += (c - last[i]).abs();
             }
             if r.at_stop[i] {
-                self.m.time_at_joint_stop[i] += self.dt;
+                self.stop_count[i] += 1;
             }
         }
         self.last_command = Some(command);
         if r.output.saturated.iter().any(|s| *s) {
-            self.m.time_at_pressure_limit += self.dt;
+            self.limit_count += 1;
         }
         let (lo, hi) = (T::lit(PRESSURE_MIN_KPA - 1e-9), T::lit(PRESSURE_MAX_KPA + 1e-9));
         if r.output.pressures.iter().any(|p| *p < lo || *p > hi) {
-            self.m.time_outside_valid_pressure += self.dt;
+            self.invalid_count += 1;
         }
         if !r.output.faults.is_empty() {
             self.m.fault_periods += 1;

@@ -240,7 +240,8 @@ pub enum PlantSpec {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case", deny_unknown_fields))]
 pub enum ReferenceSpec {
-    /// Hold the plant's equilibrium (hanging mass).
+    /// Hold the plant's equilibrium (hanging mass: `y = 0`; its positions are offsets
+    /// `y = x − (F0 − M·g)/K0`).
     Equilibrium,
     /// Hold given joint positions.
     Hold {
@@ -786,15 +787,15 @@ pub fn run_scenario_with<T: Real, S: FnMut(&Record<T>)>(
         PlantSpec::HangingMass { mass, gravity, muscle, initial_offset } => {
             let plant = HangingMass::<T>::try_new(muscle.build()?, T::lit(mass), T::lit(gravity))?;
             crate::params::finite(initial_offset, "initial_offset")?;
-            let eq = plant.equilibrium_offset();
+            // Positions are offsets y from the equilibrium contraction (see HangingMass's Plant).
             let reference = match sc.reference {
-                ReferenceSpec::Equilibrium => Hold(Vector1::new(eq)),
+                ReferenceSpec::Equilibrium => Hold(Vector1::new(T::zero())),
                 ReferenceSpec::Hold { position } => Hold(Vector1::new(T::lit(position[0]))),
                 _ => return Err(ModelError::OutOfRange("reference: the hanging mass holds a position")),
             };
             let x0 = match sc.sim.initial_position {
                 Some(_) => initial(&sc.sim, &reference)?,
-                None => JointState::at_rest(Vector1::new(eq + T::lit(initial_offset))),
+                None => JointState::at_rest(Vector1::new(T::lit(initial_offset))),
             };
             let (m, diverged) = match &sc.controller {
                 ControllerSpec::StateFeedback(p) => {

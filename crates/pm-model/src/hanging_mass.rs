@@ -78,6 +78,16 @@ impl<T: Real> HangingMass<T> {
         (self.muscle.force(p, x, x_dot, status) - self.mass * self.gravity) / self.mass
     }
 
+    /// `ÿ` of (5.6) in the offset `y = x − (F0 − M·g)/K0`, computed without forming `x`:
+    /// `M·ÿ = F1·P − K(P)·y − K1·P·(F0 − M·g)/K0 − B(P)·ẏ` (the `K0` terms cancel exactly).
+    #[inline]
+    pub fn offset_acceleration(&self, y: T, y_dot: T, p: T, status: Inflation) -> T {
+        let c = &self.muscle;
+        let (b0, b1) = c.damping(status);
+        let offset = self.equilibrium_offset();
+        (c.f1 * p - (c.k0 + c.k1 * p) * y - c.k1 * p * offset - (b0 + b1 * p) * y_dot) / self.mass
+    }
+
     /// The linearisation (5.7)–(5.8) at `y = 0`, `P = 0`, with damping `b0`
     /// (the text's worst case is `B0 = 0.6`, the deflation value).
     pub fn linearize_with_damping(&self, b0: T) -> Linearization<T> {
@@ -157,7 +167,9 @@ pub fn eigenvalues_2x2<T: Real>(m: &Matrix2<T>) -> [Complex<T>; 2] {
 }
 
 impl<T: Real> Plant<T, 1, 1> for HangingMass<T> {
-    /// `ẍ` of (5.3) plus the perturbation; the "joint" is the contraction `x`.
+    /// `ÿ` of (5.6) plus the perturbation. The "joint" is `y = x − (F0 − M·g)/K0`, the
+    /// offset from the equilibrium at `P = 0`: in these units the equilibrium contraction is
+    /// tens of metres, and integrating `x` itself would spend an `f32` mantissa on it.
     #[inline]
     fn acceleration(
         &self,
@@ -166,9 +178,7 @@ impl<T: Real> Plant<T, 1, 1> for HangingMass<T> {
         status: &[Inflation; 1],
         perturbation: &SVector<T, 1>,
     ) -> SVector<T, 1> {
-        Vector1::new(
-            self.contraction_acceleration(x.position[0], x.velocity[0], pressures[0], status[0]) + perturbation[0],
-        )
+        Vector1::new(self.offset_acceleration(x.position[0], x.velocity[0], pressures[0], status[0]) + perturbation[0])
     }
 
     fn joint_limits(&self) -> &JointLimits<T, 1> {
@@ -221,6 +231,11 @@ mod tests {
         assert!(((f(0.0, e, 0.0) - f(0.0, -e, 0.0)) / (2.0 * e) - lin.a[(1, 1)]).abs() < 1e-6);
         assert!(((f(0.0, 0.0, e) - f(0.0, 0.0, -e)) / (2.0 * e) - lin.b[1]).abs() < 1e-6);
         assert!(f(0.0, 0.0, 0.0).abs() < 1e-9, "origin is an equilibrium at P = 0");
+        // The offset form used by the plant agrees with (5.3) shifted.
+        for &(y, yd, p) in &[(0.01, -0.002, 0.3), (-0.5, 0.1, 250.0)] {
+            let direct = h.contraction_acceleration(y + off, yd, p, Inflation::Inflating);
+            assert!((h.offset_acceleration(y, yd, p, Inflation::Inflating) - direct).abs() < 1e-9);
+        }
     }
 
     #[test]

@@ -103,7 +103,12 @@ impl<T: Real> Planar2Link<T> {
         let jinv = inverse2(&j, T::lit(SINGULAR)).ok_or(ModelError::Singular("jacobian"))?;
         let dtheta = jinv * s.velocity;
         let ddtheta = jinv * (s.acceleration - self.jacobian_dot(&theta, &dtheta) * dtheta);
-        Ok(JointReference { position: theta, velocity: dtheta, acceleration: ddtheta })
+        let r = JointReference { position: theta, velocity: dtheta, acceleration: ddtheta };
+        if r.is_finite() {
+            Ok(r)
+        } else {
+            Err(ModelError::NonFinite("path sample"))
+        }
     }
 
     /// Checks that `path` is reachable (and the Jacobian regular) at `samples + 1`

@@ -1,6 +1,58 @@
-use pm_control::scenario::{Scenario, ScenarioName};
+//! Dumps a built-in scenario run as hex, for the bit-identity test of the Python
+//! bindings (`tests/test_bit_identity.py`), as an independent Rust process.
+//!
+//! `cargo run -p pm-py --example golden_dump -- SCENARIO`
+//!
+//! One line per control period: the IEEE-754 bits (16 hex digits) of `t`, `θ`, `θ̇`, `θ*`,
+//! `Δp` (per joint) and the applied pressures (per muscle); then `checksum` and the
+//! FNV-1a hash of those words (little-endian bytes).
+
+use std::io::Write;
+
+use pm_control::scenario::{run_scenario, Record, Scenario};
+
+fn words(r: &Record<f64>, joints: usize, muscles: usize) -> Vec<u64> {
+    let mut w = vec![r.t.to_bits()];
+    for v in [&r.theta, &r.dtheta, &r.theta_ref, &r.command] {
+        w.extend(v[..joints].iter().map(|x| x.to_bits()));
+    }
+    w.extend(r.pressure[..muscles].iter().map(|x| x.to_bits()));
+    w
+}
+
 fn main() {
-    for n in ScenarioName::ALL {
-        println!("##### {}\n{}", n.as_str(), Scenario::builtin(n).to_toml());
+    let Some(name) = std::env::args().nth(1) else {
+        eprintln!("usage: golden_dump SCENARIO");
+        std::process::exit(2);
+    };
+    let sc = match Scenario::by_name(&name) {
+        Ok(sc) => sc,
+        Err(e) => {
+            eprintln!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let (j, m) = (sc.joints(), sc.muscles());
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    let mut failed = false;
+    let run = run_scenario::<f64, _>(&sc, |r| {
+        let w = words(r, j, m);
+        let line: Vec<String> = w.iter().map(|x| format!("{x:016x}")).collect();
+        failed |= writeln!(out, "{}", line.join(" ")).is_err();
+        for x in w {
+            for b in x.to_le_bytes() {
+                hash ^= u64::from(b);
+                hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        }
+    });
+    if let Err(e) = run {
+        eprintln!("{e}");
+        std::process::exit(1);
+    }
+    failed |= writeln!(out, "checksum {hash:016x}").is_err();
+    if failed {
+        std::process::exit(1);
     }
 }

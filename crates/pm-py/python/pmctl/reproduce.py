@@ -118,6 +118,11 @@ def _chapter5(figs: _Figures) -> list[Claim]:
         yp = np.log(np.abs(y[peaks]))
         rate = float(np.polyfit(tp, yp, 1)[0])
     lin_rate = float(np.real(ev[0]))
+    # The same prediction with the mean of the inflation and deflation B0 (the muscle
+    # inflates about half of each oscillation in the nonlinear run).
+    coeffs = pmctl.Muscle("nominal").coefficients
+    mean_b0 = 0.5 * (coeffs[4] + coeffs[6])
+    mean_rate = float(np.real(hm.closed_loop_eigenvalues(c=0.1, b0=mean_b0)[0]))
     # Linear prediction y(t) from y(0) = 0.01, ẏ(0) = 0 by the closed-loop matrix D.
     a, b = hm.linearize()
     d = a + np.outer(b, [1.0, 0.1])
@@ -152,7 +157,9 @@ def _chapter5(figs: _Figures) -> list[Claim]:
                      "outside the valid pressure range and the equilibrium contraction is "
                      f"{hm.equilibrium_offset:.1f} m in these units, so this is a statement about the "
                      "mathematics of (5.6), not about a physical muscle. The decay is very slow "
-                     f"(time constant ≈ {-1 / lin_rate:.0f} s)."),
+                     f"(worst-case time constant ≈ {-1 / lin_rate:.0f} s). The nonlinear run decays faster than the "
+                     "worst case B0 = 0.6 predicts because the muscle inflates during part of each oscillation "
+                     f"(B0 = 1.01): with the mean B0 = {mean_b0:.3f} the linearisation predicts {mean_rate:.5f} 1/s."),
         figures=[f for f in [fig] if f],
         numbers={"max_stable_mass": bound, "eigenvalues": [str(e) for e in ev], "nonlinear_rate": rate,
                  "linear_rate": lin_rate},
@@ -173,6 +180,8 @@ def _chapter6(figs: _Figures) -> list[Claim]:
         chatter = max(float(r.metrics["chattering"][0]) for r in runs)
         outside = max(float(r.metrics["time_outside_valid_pressure"]) for r in runs)
         pmax = max(float(np.max(r.pressure)) for r in runs)
+        tricep_zero = max(float(np.mean(r.pressure[:, 1] <= 0.0)) for r in runs)
+        above = max(float(np.mean(r.pressure[:, 0] > 620.5)) for r in runs)
         figures = []
 
         def draw_err(ax: Any, runs: list[Any] = runs) -> None:
@@ -197,10 +206,12 @@ def _chapter6(figs: _Figures) -> list[Claim]:
                       f"{outside:.1f} s of 60 s outside 206.8–620.5 kPa"),
             setting=f"λ = 10, η = 10, Φ = 1, β = √(1.3/0.7); δf, δb ~ U(±0.3) from seeds {ARM_SEEDS}; limits [0, ∞)",
             verdict="holds" if holds else "does not hold",
-            explanation=("The error bound holds with a wide margin and Δp is smooth (no period-scale switching). "
-                         + ("The heavy arm needs bicep pressures above the valid range for most of the run "
-                            "(the text's 'tricep mostly zero' is reproduced: the tricep sits at 0 kPa)."
-                            if outside > 1.0 else "Pressures stay almost entirely within the valid range.")),
+            explanation=(("The error bound holds" if holds else "The error bound is exceeded")
+                         + f" (worst {worst / bound:.0%} of Φ/λ) and Δp varies smoothly. The pressures the controller "
+                         f"needs leave the model's valid range: the bicep is above 620.5 kPa for {above:.0%} of the run "
+                         f"and the tricep is floored at 0 kPa for {tricep_zero:.0%} (the text: 'tricep pressure is "
+                         "mostly zero' for 29.2 kg). With the spec's [0, ∞) limits this is simulated as the text "
+                         "describes; a physical muscle would need more pairs in parallel."),
             figures=[f for f in figures if f],
             numbers={"max_error": worst, "chattering": chatter, "time_outside_valid_pressure": outside},
         ))
@@ -258,6 +269,8 @@ def _chapter7(figs: _Figures) -> list[Claim]:
         figs.save(f"{name}_compare", lambda ax, a=smc, b=fsmc: plot.compare([a, b], ax=ax))
 
     v = res["ch7-vertical-line"]
+    lam = v["fsmc"].diagnostics["bandwidth"][v["fsmc"].t >= 1.0]
+    frac_high = float(np.mean(lam > 20.0))
     e_s = [float(x) for x in v["smc"].metrics["max_error"]]
     e_f = [float(x) for x in v["fsmc"].metrics["max_error"]]
     claims.append(Claim(
@@ -268,9 +281,10 @@ def _chapter7(figs: _Figures) -> list[Claim]:
         verdict=("holds" if max(e_f) <= 0.01 else ("partly" if all(f < s for f, s in zip(e_f, e_s)) else "does not hold")),
         explanation=("FSMC is clearly better than SMC on both joints, as claimed, but its error is about "
                      f"{max(e_f) / 0.01:.1f}× the 0.01 rad the text reports, and SMC's is about "
-                     f"{e_s[0] / 0.06:.1f}× / {e_s[1] / 0.035:.1f}× the text's. With k = 50 and Φ = 1 the boundary layer "
-                     "is reached quickly; inside it the error settles at the bandwidth-limited value, and the "
-                     "fuzzy system spends most of the run at λ ≈ 25 because |e| > 0.01 rad."
+                     f"{e_s[0] / 0.06:.1f}× / {e_s[1] / 0.035:.1f}× the text's. After 1 s the fuzzy bandwidth is above "
+                     f"20 1/s for {frac_high:.0%} of the samples (|e| beyond the 0.005–0.01 rad breakpoints), so "
+                     "FSMC behaves mostly as an SMC with λ = 25, and the measured error lies within that SMC's "
+                     "Φ/λ = 0.04 rad."
                      if max(e_f) > 0.01 else "Reproduced."),
         figures=["figures/fig16_ch7-vertical-line_smc.png", "figures/fig17_ch7-vertical-line_fsmc.png"] if figs.enabled else [],
         numbers={"fsmc": e_f, "smc": e_s},
@@ -522,8 +536,11 @@ def _write_report(out: Path, claims: list[Claim], studies: dict[str, Any], quick
     for name, v in studies["anti_windup"].items():
         lines.append(f"| {name} | {_fmt(v['seed form'])} | {_fmt(v['conditional'])} | "
                      f"{v['saturated seed']:.2f} / {v['saturated conditional']:.2f} |")
-    lines += ["", "Conditional integration does not cure the seed's ISMC: the saturation comes from the chattering "
-              "switching term, not from the integral, so freezing the integral changes little.", ""]
+    aw = studies["anti_windup"]
+    better = sum(max(v["conditional"]) < max(v["seed form"]) for v in aw.values())
+    lines += ["", f"Conditional integration lowers the worst joint error in {better} of {len(aw)} scenarios. "
+              "The clamping time barely changes with it: the saturation comes mostly from the switching term, "
+              "not from integral wind-up.", ""]
 
     sw = studies["sweep"]
     lines += [f"### Robustness sweep: {sw['n']} coefficient sets within ±{sw['spread']:.0%} of nominal on "
@@ -536,7 +553,14 @@ def _write_report(out: Path, claims: list[Claim], studies: dict[str, Any], quick
     for ctl, v in sw["results"].items():
         lines.append(f"| {ctl} | {_fmt(v['median'])} | {_fmt(v['p90'])} | {_fmt(v['worst'])} | "
                      f"{v['fraction_over_0.2']:.1%} |")
-    lines += ["", "`pmctl sweep ch7-circle --n N --controller C` reproduces a row; the worst set is printed.", ""]
+    res = sw["results"]
+    pid_w, smc_w = max(res["pid"]["worst"]), max(res["smc"]["worst"])
+    most_robust = min(res, key=lambda c: max(res[c]["worst"])).upper()
+    lines += ["", f"PID's worst run reaches {pid_w:.3f} rad against SMC's {smc_w:.3f} rad: "
+              + ("on this path PID does not fail under ±50 % coefficient changes, contrary to the argument of "
+                 f"section 6.4; {most_robust} has the smallest worst run." if pid_w <= 2 * smc_w else
+                 "PID degrades far more than the sliding-mode controllers, as section 6.4 argues."),
+              "", "`pmctl sweep ch7-circle --n N --controller C` reproduces a row; the worst set is printed.", ""]
 
     lines += ["### Sensitivity of ISMC to its filter and gain (not a reproduction: parameters changed)", "",
               "ch8-circle, 10 dBW, seed 0.", "", "| τ (s) | k | max |e| | Δp variation (kPa/s) | clamped (s) |",
@@ -544,8 +568,13 @@ def _write_report(out: Path, claims: list[Claim], studies: dict[str, Any], quick
     for s in studies["ismc_sensitivity"]:
         lines.append(f"| {s['tau']} | {s['k']:.0f} | {_fmt(s['max_error'])} | {_fmt(s['chattering'], 0)} | "
                      f"{s['time_at_pressure_limit']:.2f} |")
-    lines += ["", "A slower filter or a smaller switching gain removes most of the chattering and saturation, "
-              "but even then ISMC does not reach the accuracy the dissertation reports.", ""]
+    sens = studies["ismc_sensitivity"]
+    best = min(sens, key=lambda d: max(d["max_error"]))
+    smooth = min(sens, key=lambda d: max(d["chattering"]))
+    lines += ["", f"The smoothest setting (τ = {smooth['tau']} s, k = {smooth['k']:.0f}) cuts the Δp variation to "
+              f"{_fmt(smooth['chattering'], 0)} kPa/s; the most accurate (τ = {best['tau']} s, k = {best['k']:.0f}) reaches "
+              f"{_fmt(best['max_error'])} rad. Chattering and saturation come from the seed's τ = 0.01 s and k = 50 at a "
+              "100 Hz period.", ""]
 
     lines += ["## Figures", ""] + [f"- [{f}]({f})" for f in figures] + [
         "", "## Reproduce", "", "```", "pmctl reproduce --out DIR" + (" --quick" if quick else ""), "```", ""]

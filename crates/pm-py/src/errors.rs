@@ -1,0 +1,30 @@
+//! The one exception of the package, `pmctl.PmctlError`, and the mapping of every Rust
+//! error (and every bad argument) onto it with the Rust message, which names the parameter.
+
+use pm_control::config::ScenarioError;
+use pm_model::ModelError;
+use pyo3::exceptions::PyValueError;
+use pyo3::PyErr;
+
+pyo3::create_exception!(
+    pmctl,
+    PmctlError,
+    PyValueError,
+    "Every error of pmctl: a refused parameter, an unknown scenario or key, a bad shape.\n\n\
+     The message names the parameter."
+);
+
+/// A `PmctlError` with the given message.
+pub fn err(msg: impl Into<String>) -> PyErr {
+    PmctlError::new_err(msg.into())
+}
+
+/// A model error as a `PmctlError`.
+pub fn model(e: ModelError) -> PyErr {
+    err(e.to_string())
+}
+
+/// A scenario error as a `PmctlError`.
+pub fn scenario(e: ScenarioError) -> PyErr {
+    err(e.to_string())
+}
