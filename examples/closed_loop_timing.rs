@@ -4,7 +4,7 @@
 //! ```text
 //! cargo run --release --example closed_loop_timing               # table
 //! cargo run --release --example closed_loop_timing -- --json     # one JSON object per line
-//! cargo run --release --example closed_loop_timing -- --repeat 2000
+//! cargo run --release --example closed_loop_timing -- --repeat 2000 --only arm2-5s-smc
 //! ```
 //!
 //! Loops (benches/common):
@@ -55,13 +55,15 @@ fn time<F: FnMut() -> [f64; 2]>(name: &'static str, periods: usize, repeat: usiz
 fn main() {
     let mut json = false;
     let mut repeat = 1000usize;
+    let mut only: Option<String> = None;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         match a.as_str() {
             "--json" => json = true,
             "--repeat" => repeat = it.next().and_then(|s| s.parse().ok()).expect("--repeat N"),
+            "--only" => only = it.next(),
             other => {
-                eprintln!("unknown argument {other}; usage: closed_loop_timing [--json] [--repeat N]");
+                eprintln!("unknown argument {other}; usage: closed_loop_timing [--json] [--repeat N] [--only LOOP]");
                 std::process::exit(2);
             }
         }
@@ -76,19 +78,32 @@ fn main() {
         let o = run_scenario::<f64, _>(black_box(sc), |_| {}).unwrap();
         [o.metrics.max_error[0], o.metrics.max_error[1]]
     };
-    let timings = [
-        time("arm2-5s-smc", 500, repeat, || {
+    let wanted = |name: &str| match &only {
+        None => true,
+        Some(o) => o == name,
+    };
+    let mut timings = Vec::new();
+    if wanted("arm2-5s-smc") {
+        timings.push(time("arm2-5s-smc", 500, repeat, || {
             let (_, e) = common::run_arm(black_box(&l), &smc);
             [e[0], e[1]]
-        }),
-        time("arm2-5s-ismc", 500, repeat, || {
+        }));
+    }
+    if wanted("arm2-5s-ismc") {
+        timings.push(time("arm2-5s-ismc", 500, repeat, || {
             let (_, e) = common::run_arm(black_box(&l), &ismc);
             [e[0], e[1]]
-        }),
-        time("scenario-ch7-circle-smc", 500, repeat, || scenario(&circle_smc)),
-        time("scenario-ch8-circle-ismc", 500, repeat, || scenario(&ch8)),
-        time("scenario-ch6-sines-60s", 6000, (repeat / 10).max(10), || scenario(&ch6)),
-    ];
+        }));
+    }
+    if wanted("scenario-ch7-circle-smc") {
+        timings.push(time("scenario-ch7-circle-smc", 500, repeat, || scenario(&circle_smc)));
+    }
+    if wanted("scenario-ch8-circle-ismc") {
+        timings.push(time("scenario-ch8-circle-ismc", 500, repeat, || scenario(&ch8)));
+    }
+    if wanted("scenario-ch6-sines-60s") {
+        timings.push(time("scenario-ch6-sines-60s", 6000, (repeat / 10).max(10), || scenario(&ch6)));
+    }
     if !json {
         println!("closed loops, pure Rust (f64), median of {repeat} runs after 20 warm-up runs");
         println!(

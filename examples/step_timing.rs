@@ -20,7 +20,8 @@
 //!   granularity on some kernels; here ~1 ns) and every interrupt and preemption that
 //!   hit a call: that is what p99.9 and max show.
 //! * Batch mean: 1000 batches of 1000 back-to-back calls, each batch timed as a whole: the
-//!   mean cost of a call without timer overhead (median and worst batch).
+//!   mean cost of a call without timer overhead (best, median and worst batch; the best
+//!   batch is the least disturbed by other processes on a shared machine).
 //!
 //! The `count` mode steps one controller N times and nothing else, for
 //! `valgrind --tool=callgrind --toggle-collect=step_timing::one_step`: instructions per
@@ -45,6 +46,7 @@ fn q(sorted: &[u64], p: f64) -> u64 {
 
 struct Row {
     name: String,
+    batch_best: f64,
     batch_median: f64,
     batch_worst: f64,
     per_call: Vec<u64>,
@@ -98,7 +100,13 @@ fn measure<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
         v.push(t1.duration_since(t0).as_nanos() as u64);
     }
     v.sort_unstable();
-    Row { name: String::new(), batch_median: means[batches / 2], batch_worst: means[batches - 1], per_call: v }
+    Row {
+        name: String::new(),
+        batch_best: means[0],
+        batch_median: means[batches / 2],
+        batch_worst: means[batches - 1],
+        per_call: v,
+    }
 }
 
 /// Steps `c` `n` times with nothing else (for callgrind).
@@ -206,13 +214,10 @@ fn main() {
         q(&timer, 0.999),
         timer[timer.len() - 1]
     );
+    println!("{:<20} {:>32} | {:>39}", "", "mean over a batch [ns/call]", "single calls, net of timer [ns]");
     println!(
-        "{:<20} {:>12} {:>12} | {:>9} {:>9} {:>9} {:>9}",
-        "controller", "batch mean", "worst batch", "median", "p99", "p99.9", "max"
-    );
-    println!(
-        "{:<20} {:>12} {:>12} | {:>9} {:>9} {:>9} {:>9}",
-        "", "[ns/call]", "[ns/call]", "[ns]", "[ns]", "[ns]", "[ns]"
+        "{:<20} {:>10} {:>10} {:>10} | {:>9} {:>9} {:>9} {:>9}",
+        "controller", "best", "median", "worst", "median", "p99", "p99.9", "max"
     );
     let run = controllers!(measure, steps);
     for name in names {
@@ -223,8 +228,9 @@ fn main() {
         row.name = name.to_string();
         let net = |p: f64| q(&row.per_call, p).saturating_sub(t0);
         println!(
-            "{:<20} {:>12.1} {:>12.1} | {:>9} {:>9} {:>9} {:>9}",
+            "{:<20} {:>10.1} {:>10.1} {:>10.1} | {:>9} {:>9} {:>9} {:>9}",
             row.name,
+            row.batch_best,
             row.batch_median,
             row.batch_worst,
             net(0.5),

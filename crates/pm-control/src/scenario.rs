@@ -525,6 +525,29 @@ impl Scenario {
         }
     }
 
+    /// The pressure limits the controller applies (kPa): the plant's, or for the hanging
+    /// mass those of its state feedback (`[0, ∞)` under PID).
+    pub fn pressure_limits(&self) -> [f64; 2] {
+        match (&self.plant, &self.controller) {
+            (PlantSpec::HangingMass { .. }, ControllerSpec::StateFeedback(p)) => [p.pressure_min, p.pressure_max],
+            (PlantSpec::HangingMass { .. }, _) => [0.0, f64::INFINITY],
+            (PlantSpec::OneJoint { pressure_limits, .. } | PlantSpec::Arm2 { pressure_limits, .. }, _) => {
+                *pressure_limits
+            }
+        }
+    }
+
+    /// The simulated muscle sets: one (hanging mass, limb) or two (arm: shoulder, elbow),
+    /// as `(count, sets)`.
+    pub fn coefficient_sets(&self) -> (usize, [[f64; 8]; 2]) {
+        match self.plant {
+            PlantSpec::HangingMass { muscle, .. } | PlantSpec::OneJoint { muscle, .. } => {
+                (1, [muscle.values(), [0.0; 8]])
+            }
+            PlantSpec::Arm2 { shoulder, elbow, .. } => (2, [shoulder.values(), elbow.values()]),
+        }
+    }
+
     /// Number of control periods.
     pub fn periods(&self) -> usize {
         let n = self.sim.duration / self.sim.dt;

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use pm_control::config::ScenarioError;
 use pm_control::metrics::Metrics;
 use pm_control::scenario::{
-    run_scenario, run_scenario_with, ControllerKind, ControllerSpec, Outcome, PlantSpec, Record, Scenario, ScenarioName,
+    run_scenario, run_scenario_with, ControllerKind, Outcome, PlantSpec, Record, Scenario, ScenarioName,
 };
 use pm_model::kinematics::Planar2Link;
 use pm_model::muscle::{PRESSURE_MAX_KPA, PRESSURE_MIN_KPA};
@@ -260,21 +260,13 @@ fn check_record_size(sc: &Scenario, compare: bool) -> PyResult<()> {
 
 /// The pressure limits the controller applies (kPa).
 fn pressure_limits(sc: &Scenario) -> [f64; 2] {
-    match sc.plant {
-        PlantSpec::HangingMass { .. } => match &sc.controller {
-            ControllerSpec::StateFeedback(p) => [p.pressure_min, p.pressure_max],
-            _ => [0.0, f64::INFINITY],
-        },
-        PlantSpec::OneJoint { pressure_limits, .. } | PlantSpec::Arm2 { pressure_limits, .. } => pressure_limits,
-    }
+    sc.pressure_limits()
 }
 
 /// The simulated muscle sets: one for the hanging mass and the limb, shoulder and elbow for the arm.
 fn coefficient_sets(sc: &Scenario) -> Vec<[f64; 8]> {
-    match sc.plant {
-        PlantSpec::HangingMass { muscle, .. } | PlantSpec::OneJoint { muscle, .. } => vec![muscle.values()],
-        PlantSpec::Arm2 { shoulder, elbow, .. } => vec![shoulder.values(), elbow.values()],
-    }
+    let (n, sets) = sc.coefficient_sets();
+    sets[..n].to_vec()
 }
 
 /// Metrics as a dict: per-joint lists of `joints` floats, scalars, counts and `diverged`.

@@ -298,10 +298,17 @@ def _chapter7(figs: _Figures) -> list[Claim]:
     a_bound = np.array([25.0, 15.0])
     frac_a = [float(np.mean(a_err[:, i] < a_bound[i])) for i in range(2)]
     g_hat, g = mc["g_hat"], mc["g"]
-    lo = np.minimum(0.5 * g_hat, 1.5 * g_hat)
-    hi = np.maximum(0.5 * g_hat, 1.5 * g_hat)
-    inside = (g >= lo - 1e-12) & (g <= hi + 1e-12)
-    frac_g = float(np.mean(inside))
+    # (7.16b) as printed: G = (I + Δ)Ĝ with Δ diagonal, |Δ_ii| ≤ 0.5. The implied
+    # Δ = G·Ĝ⁻¹ − I; G = D⁻¹·diag(τ1) and Ĝ = D⁻¹·diag(τ̂1) make G = Ĝ·diag(τ1/τ̂1), i.e. the
+    # column form G = Ĝ(I + Δ) — check both.
+    eye = np.eye(2)
+    d_row = np.einsum("nij,njk->nik", g, np.linalg.inv(g_hat)) - eye
+    d_col = np.einsum("nij,njk->nik", np.linalg.inv(g_hat), g) - eye
+    off = lambda d: np.max(np.abs(d[:, [0, 1], [1, 0]]))  # noqa: E731
+    diag = lambda d: np.max(np.abs(d[:, [0, 1], [0, 1]]))  # noqa: E731
+    row_ok = off(d_row) < 1e-6 and diag(d_row) <= 0.5
+    col_ok = off(d_col) < 1e-6 and diag(d_col) <= 0.5
+    frac_g = float(np.mean((np.abs(g / g_hat - 1.0) <= 0.5)))
     figs.save("fig22_ch7-circle_model_error", lambda ax: plot.model_error(circle, ax=ax))
     figs.save("fig23_ch7-circle_gain_matrix", lambda axes: plot.gain_matrix(circle, axes=axes), nrows=2, ncols=2,
               size=(9, 6))
@@ -309,21 +316,27 @@ def _chapter7(figs: _Figures) -> list[Claim]:
     meas = "; ".join(
         f"{n}: FSMC {_fmt(res[n]['fsmc'].metrics['max_error'])} vs SMC {_fmt(res[n]['smc'].metrics['max_error'])} rad"
         for n in ("ch7-spline", "ch7-circle"))
-    holds_bounds = min(frac_a) == 1.0 and frac_g == 1.0
+    holds_bounds = min(frac_a) == 1.0 and (row_ok or col_ok)
     claims.append(Claim(
         where="ch. 7, spline, circle",
         claim="FSMC better than SMC; abs(â − a) stays below A; G inside its bounds",
         measured=(f"{meas}; |â − a| < A = (25, 15) for {frac_a[0]:.0%} / {frac_a[1]:.0%} of the circle run; "
-                  f"G within (I + Δ)Ĝ, |Δ_ii| ≤ 0.5, Δ_ij = 0 for {frac_g:.0%} of element-samples"),
+                  f"G = (I + Δ)Ĝ with diagonal Δ as printed: max |Δ_ij| off the diagonal {off(d_row):.2f}, on it "
+                  f"{diag(d_row):.2f}; column form G = Ĝ(I + Δ): off-diagonal {off(d_col):.1e}, diagonal "
+                  f"{diag(d_col):.2f}; every g_ij within ±50 % of ĝ_ij for {frac_g:.0%} of samples"),
         setting="as above; figures 22–23 from the FSMC circle run",
         verdict="holds" if all(better.values()) and holds_bounds else ("partly" if all(better.values()) else "does not hold"),
         explanation=("FSMC beats SMC on both paths. "
-                     + ("The model-error bounds hold throughout." if holds_bounds else
-                        "The bounds of (7.16) do not hold everywhere: with the Table 3 sets (F1 of the shoulder is "
-                        "55 % of nominal) the true G and a leave the assumed ranges for part of the run, so the "
-                        "theorem's assumptions are violated even though tracking works.")),
+                     + ("|â − a| stays below A throughout. " if min(frac_a) == 1.0 else
+                        f"|â − a| exceeds A for part of the run (joint 2: {1 - frac_a[1]:.0%} of samples): with the "
+                        "Table 3 sets the drift error is larger than the A the text chose. ")
+                     + ("G lies in the printed form's range." if row_ok else
+                        ("G is not of the printed form (I + Δ)Ĝ with diagonal Δ, but it is exactly Ĝ(I + Δ) with "
+                         "diagonal |Δ_ii| ≤ 0.5 (the muscles scale the columns of Ĝ); the elementwise ranges of "
+                         "figure 23 hold." if col_ok else "G leaves its assumed ranges."))),
         figures=["figures/fig22_ch7-circle_model_error.png", "figures/fig23_ch7-circle_gain_matrix.png"] if figs.enabled else [],
-        numbers={"fsmc_better": better, "frac_a_inside": frac_a, "frac_g_inside": frac_g},
+        numbers={"fsmc_better": better, "frac_a_inside": frac_a, "frac_g_inside": frac_g,
+                 "delta_row_offdiag": float(off(d_row)), "delta_col_diag": float(diag(d_col))},
     ))
 
     lq = {n: [float(x) for x in res[n]["smc"].metrics["max_error"]] for n in fig_no}
