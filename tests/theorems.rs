@@ -371,14 +371,14 @@ fn envelope(t: &[f64], y: &[f64]) -> (f64, f64) {
 fn fixed_status_run(status: Inflation) -> (Vec<f64>, Vec<f64>) {
     let h = HangingMass::<f64>::chapter5(91.6).unwrap();
     let c = StateFeedback::<f64>::try_build(&StateFeedbackParams::default(), DT).unwrap();
-    let eq = h.equilibrium_offset();
-    let r = JointReference::hold(Vector1::new(eq));
-    let mut x = JointState::at_rest(Vector1::new(eq + 0.01));
+    // The plant's position is the offset y from the equilibrium contraction.
+    let r = JointReference::hold(Vector1::new(0.0));
+    let mut x = JointState::at_rest(Vector1::new(0.01));
     let mut st = c.initial_state();
     let (mut t, mut y) = (Vec::new(), Vec::new());
     for k in 0..60_000 {
         t.push(k as f64 * DT);
-        y.push(x.position[0] - eq);
+        y.push(x.position[0]);
         let p = c.step(&mut st, &x, &r).pressures;
         h.advance(&mut x, &p, &[status], &Vector1::zeros(), DT, 1);
     }

@@ -56,6 +56,49 @@ fn step<'py, C: Controller<f64, N, M>, const N: usize, const M: usize>(
     Ok((col(&out.command), d))
 }
 
+/// A `#[pyclass]` wrapping controller `$ctrl` with its state, whose `#[pymethods]` are
+/// the given constructor plus the `step`, `reset` and `period` every controller shares.
+macro_rules! controller_class {
+    ($(#[$meta:meta])* $name:ident($ctrl:ty, $state:ty) { $($new:tt)* }) => {
+        $(#[$meta])*
+        #[pyclass(module = "pmctl")]
+        pub struct $name {
+            c: $ctrl,
+            st: $state,
+        }
+
+        #[pymethods]
+        impl $name {
+            $($new)*
+
+            /// One control period; returns `(command, diagnostics)` (`Δp`, or `P` for the
+            /// hanging mass).
+            fn step<'py>(
+                &mut self,
+                py: Python<'py>,
+                theta: &Bound<'py, PyAny>,
+                dtheta: &Bound<'py, PyAny>,
+                theta_ref: &Bound<'py, PyAny>,
+                dtheta_ref: &Bound<'py, PyAny>,
+                ddtheta_ref: &Bound<'py, PyAny>,
+            ) -> PyResult<StepOut<'py>> {
+                step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
+            }
+
+            /// Back to the state before the first period.
+            fn reset(&mut self) {
+                self.st = self.c.initial_state();
+            }
+
+            /// The control period (s).
+            #[getter]
+            fn period(&self) -> f64 {
+                self.c.period()
+            }
+        }
+    };
+}
+
 fn arm_model(model: Option<&Bound<'_, Arm2>>) -> pm_model::Arm2<f64> {
     model.map(|m| m.get().arm).unwrap_or_else(pm_model::Arm2::nominal)
 }
@@ -66,13 +109,6 @@ fn some<'a, 'py>(o: Option<&'a Bound<'py, PyAny>>) -> Option<&'a Bound<'py, PyAn
 
 fn scalar(o: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     Ok(fixed::<1>(o, name)?[0])
-}
-
-/// Two-joint sliding-mode control (7.14)–(7.22).
-#[pyclass(module = "pmctl")]
-pub struct SmcController {
-    c: SlidingMode2<f64>,
-    st: SlidingMode2State<f64>,
 }
 
 fn sliding_params(
@@ -94,367 +130,229 @@ fn sliding_params(
     Ok(p)
 }
 
-#[pymethods]
-impl SmcController {
-    #[new]
-    #[pyo3(signature = (*, lambda_=None, boundary_layer=None, k=None, params=None, dt=0.01, model=None))]
-    fn new(
-        lambda_: Option<&Bound<'_, PyAny>>,
-        boundary_layer: Option<&Bound<'_, PyAny>>,
-        k: Option<&Bound<'_, PyAny>>,
-        params: Option<&Bound<'_, PyAny>>,
-        dt: f64,
-        model: Option<&Bound<'_, Arm2>>,
-    ) -> PyResult<Self> {
-        let mut p = sliding_params(SlidingModeParams::smc(), params, boundary_layer, k)?;
-        if let Some(l) = some(lambda_) {
-            p.bandwidth = BandwidthLaw::Constant { lambda: pair(l, "lambda")? };
+controller_class! {
+    /// Two-joint sliding-mode control (7.14)–(7.22).
+    SmcController(SlidingMode2<f64>, SlidingMode2State<f64>) {
+        #[new]
+        #[pyo3(signature = (*, lambda_=None, boundary_layer=None, k=None, params=None, dt=0.01, model=None))]
+        fn new(
+            lambda_: Option<&Bound<'_, PyAny>>,
+            boundary_layer: Option<&Bound<'_, PyAny>>,
+            k: Option<&Bound<'_, PyAny>>,
+            params: Option<&Bound<'_, PyAny>>,
+            dt: f64,
+            model: Option<&Bound<'_, Arm2>>,
+        ) -> PyResult<Self> {
+            let mut p = sliding_params(SlidingModeParams::smc(), params, boundary_layer, k)?;
+            if let Some(l) = some(lambda_) {
+                p.bandwidth = BandwidthLaw::Constant { lambda: pair(l, "lambda")? };
+            }
+            let c = SlidingMode2::try_build(arm_model(model), &p, dt).map_err(self::model)?;
+            Ok(Self { st: c.initial_state(), c })
         }
-        let c = SlidingMode2::try_build(arm_model(model), &p, dt).map_err(self::model)?;
-        Ok(Self { st: c.initial_state(), c })
-    }
-
-    /// One control period; returns `(Δp, diagnostics)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        theta_ref: &Bound<'py, PyAny>,
-        dtheta_ref: &Bound<'py, PyAny>,
-        ddtheta_ref: &Bound<'py, PyAny>,
-    ) -> PyResult<StepOut<'py>> {
-        step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
-    }
-
-    /// Back to the state before the first period.
-    fn reset(&mut self) {
-        self.st = self.c.initial_state();
-    }
-
-    /// The control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.c.period()
     }
 }
 
-/// Two-joint fuzzy sliding-mode control (7.25)–(7.34).
-#[pyclass(module = "pmctl")]
-pub struct FsmcController {
-    c: SlidingMode2<f64>,
-    st: SlidingMode2State<f64>,
-}
-
-#[pymethods]
-impl FsmcController {
-    #[new]
-    #[pyo3(signature = (*, breakpoints=None, bandwidths=None, boundary_layer=None, k=None, params=None, dt=0.01, model=None))]
-    fn new(
-        breakpoints: Option<&Bound<'_, PyAny>>,
-        bandwidths: Option<&Bound<'_, PyAny>>,
-        boundary_layer: Option<&Bound<'_, PyAny>>,
-        k: Option<&Bound<'_, PyAny>>,
-        params: Option<&Bound<'_, PyAny>>,
-        dt: f64,
-        model: Option<&Bound<'_, Arm2>>,
-    ) -> PyResult<Self> {
-        let mut p = sliding_params(SlidingModeParams::fsmc(), params, boundary_layer, k)?;
-        if some(breakpoints).is_some() || some(bandwidths).is_some() {
-            let mut joints = match p.bandwidth {
-                BandwidthLaw::Fuzzy { joints } => joints,
-                BandwidthLaw::Constant { .. } => [FuzzyBandwidthParams::default(); 2],
-            };
-            for j in joints.iter_mut() {
-                if let Some(b) = some(breakpoints) {
-                    j.breakpoints = fixed::<4>(b, "breakpoints")?;
+controller_class! {
+    /// Two-joint fuzzy sliding-mode control (7.25)–(7.34).
+    FsmcController(SlidingMode2<f64>, SlidingMode2State<f64>) {
+        #[new]
+        #[pyo3(signature = (*, breakpoints=None, bandwidths=None, boundary_layer=None, k=None, params=None, dt=0.01, model=None))]
+        fn new(
+            breakpoints: Option<&Bound<'_, PyAny>>,
+            bandwidths: Option<&Bound<'_, PyAny>>,
+            boundary_layer: Option<&Bound<'_, PyAny>>,
+            k: Option<&Bound<'_, PyAny>>,
+            params: Option<&Bound<'_, PyAny>>,
+            dt: f64,
+            model: Option<&Bound<'_, Arm2>>,
+        ) -> PyResult<Self> {
+            let mut p = sliding_params(SlidingModeParams::fsmc(), params, boundary_layer, k)?;
+            if some(breakpoints).is_some() || some(bandwidths).is_some() {
+                let mut joints = match p.bandwidth {
+                    BandwidthLaw::Fuzzy { joints } => joints,
+                    BandwidthLaw::Constant { .. } => [FuzzyBandwidthParams::default(); 2],
+                };
+                for j in joints.iter_mut() {
+                    if let Some(b) = some(breakpoints) {
+                        j.breakpoints = fixed::<4>(b, "breakpoints")?;
+                    }
+                    if let Some(b) = some(bandwidths) {
+                        j.bandwidths = fixed::<3>(b, "bandwidths")?;
+                    }
                 }
-                if let Some(b) = some(bandwidths) {
-                    j.bandwidths = fixed::<3>(b, "bandwidths")?;
+                p.bandwidth = BandwidthLaw::Fuzzy { joints };
+            }
+            let c = SlidingMode2::try_build(arm_model(model), &p, dt).map_err(self::model)?;
+            Ok(Self { st: c.initial_state(), c })
+        }
+    }
+}
+
+controller_class! {
+    /// Two-joint integral sliding-mode control (8.5)–(8.18).
+    IsmcController(IntegralSmc<f64>, IsmcState<f64>) {
+        #[new]
+        #[pyo3(signature = (*, lambda1=None, lambda2=None, filter_time_constant=None, k=None, anti_windup=None, params=None, dt=0.01, model=None))]
+        fn new(
+            lambda1: Option<&Bound<'_, PyAny>>,
+            lambda2: Option<&Bound<'_, PyAny>>,
+            filter_time_constant: Option<&Bound<'_, PyAny>>,
+            k: Option<&Bound<'_, PyAny>>,
+            anti_windup: Option<&str>,
+            params: Option<&Bound<'_, PyAny>>,
+            dt: f64,
+            model: Option<&Bound<'_, Arm2>>,
+        ) -> PyResult<Self> {
+            let mut p = match some(params) {
+                Some(d) => from_dict::<IsmcParams>(d, "params")?,
+                None => IsmcParams::default(),
+            };
+            if let Some(v) = some(lambda1) {
+                p.lambda1 = pair(v, "lambda1")?;
+            }
+            if let Some(v) = some(lambda2) {
+                p.lambda2 = pair(v, "lambda2")?;
+            }
+            if let Some(v) = some(filter_time_constant) {
+                p.filter_time_constant = pair(v, "filter_time_constant")?;
+            }
+            if let Some(v) = some(k) {
+                p.gain = GainLaw::Constant { k: pair(v, "k")? };
+            }
+            if let Some(a) = anti_windup {
+                p.anti_windup = match a {
+                    "none" => AntiWindup::None,
+                    "conditional" => AntiWindup::Conditional,
+                    _ => return Err(err(format!("anti_windup must be \"none\" or \"conditional\", got {a:?}"))),
+                };
+            }
+            let c = IntegralSmc::try_build(arm_model(model), &p, dt).map_err(self::model)?;
+            Ok(Self { st: c.initial_state(), c })
+        }
+    }
+}
+
+controller_class! {
+    /// Single-joint sliding-mode control with a boundary layer (6.6), chapter 6.
+    Smc1Controller(Smc1<f64>, Smc1State<f64>) {
+        #[new]
+        #[pyo3(signature = (*, lambda_=None, eta=None, boundary_layer=None, f_uncertainty=None, b_low=None, b_high=None, beta=None, b_floor=None, params=None, dt=0.01, model=None))]
+        fn new(
+            lambda_: Option<&Bound<'_, PyAny>>,
+            eta: Option<&Bound<'_, PyAny>>,
+            boundary_layer: Option<&Bound<'_, PyAny>>,
+            f_uncertainty: Option<&Bound<'_, PyAny>>,
+            b_low: Option<&Bound<'_, PyAny>>,
+            b_high: Option<&Bound<'_, PyAny>>,
+            beta: Option<&Bound<'_, PyAny>>,
+            b_floor: Option<&Bound<'_, PyAny>>,
+            params: Option<&Bound<'_, PyAny>>,
+            dt: f64,
+            model: Option<&Bound<'_, OneJointLimb>>,
+        ) -> PyResult<Self> {
+            let mut p = match some(params) {
+                Some(d) => from_dict::<Smc1Params>(d, "params")?,
+                None => Smc1Params::default(),
+            };
+            let fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); 7] = [
+                (lambda_, "lambda", &mut p.lambda),
+                (eta, "eta", &mut p.eta),
+                (boundary_layer, "boundary_layer", &mut p.boundary_layer),
+                (f_uncertainty, "f_uncertainty", &mut p.f_uncertainty),
+                (b_low, "b_low", &mut p.b_low),
+                (b_high, "b_high", &mut p.b_high),
+                (b_floor, "b_floor", &mut p.b_floor),
+            ];
+            for (v, name, slot) in fields {
+                if let Some(v) = some(v) {
+                    *slot = scalar(v, name)?;
                 }
             }
-            p.bandwidth = BandwidthLaw::Fuzzy { joints };
-        }
-        let c = SlidingMode2::try_build(arm_model(model), &p, dt).map_err(self::model)?;
-        Ok(Self { st: c.initial_state(), c })
-    }
-
-    /// One control period; returns `(Δp, diagnostics)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        theta_ref: &Bound<'py, PyAny>,
-        dtheta_ref: &Bound<'py, PyAny>,
-        ddtheta_ref: &Bound<'py, PyAny>,
-    ) -> PyResult<StepOut<'py>> {
-        step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
-    }
-
-    /// Back to the state before the first period.
-    fn reset(&mut self) {
-        self.st = self.c.initial_state();
-    }
-
-    /// The control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.c.period()
-    }
-}
-
-/// Two-joint integral sliding-mode control (8.5)–(8.18).
-#[pyclass(module = "pmctl")]
-pub struct IsmcController {
-    c: IntegralSmc<f64>,
-    st: IsmcState<f64>,
-}
-
-#[pymethods]
-impl IsmcController {
-    #[new]
-    #[pyo3(signature = (*, lambda1=None, lambda2=None, filter_time_constant=None, k=None, anti_windup=None, params=None, dt=0.01, model=None))]
-    fn new(
-        lambda1: Option<&Bound<'_, PyAny>>,
-        lambda2: Option<&Bound<'_, PyAny>>,
-        filter_time_constant: Option<&Bound<'_, PyAny>>,
-        k: Option<&Bound<'_, PyAny>>,
-        anti_windup: Option<&str>,
-        params: Option<&Bound<'_, PyAny>>,
-        dt: f64,
-        model: Option<&Bound<'_, Arm2>>,
-    ) -> PyResult<Self> {
-        let mut p = match some(params) {
-            Some(d) => from_dict::<IsmcParams>(d, "params")?,
-            None => IsmcParams::default(),
-        };
-        if let Some(v) = some(lambda1) {
-            p.lambda1 = pair(v, "lambda1")?;
-        }
-        if let Some(v) = some(lambda2) {
-            p.lambda2 = pair(v, "lambda2")?;
-        }
-        if let Some(v) = some(filter_time_constant) {
-            p.filter_time_constant = pair(v, "filter_time_constant")?;
-        }
-        if let Some(v) = some(k) {
-            p.gain = GainLaw::Constant { k: pair(v, "k")? };
-        }
-        if let Some(a) = anti_windup {
-            p.anti_windup = match a {
-                "none" => AntiWindup::None,
-                "conditional" => AntiWindup::Conditional,
-                _ => return Err(err(format!("anti_windup must be \"none\" or \"conditional\", got {a:?}"))),
-            };
-        }
-        let c = IntegralSmc::try_build(arm_model(model), &p, dt).map_err(self::model)?;
-        Ok(Self { st: c.initial_state(), c })
-    }
-
-    /// One control period; returns `(Δp, diagnostics)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        theta_ref: &Bound<'py, PyAny>,
-        dtheta_ref: &Bound<'py, PyAny>,
-        ddtheta_ref: &Bound<'py, PyAny>,
-    ) -> PyResult<StepOut<'py>> {
-        step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
-    }
-
-    /// Back to the state before the first period.
-    fn reset(&mut self) {
-        self.st = self.c.initial_state();
-    }
-
-    /// The control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.c.period()
-    }
-}
-
-/// Single-joint sliding-mode control with a boundary layer (6.6), chapter 6.
-#[pyclass(module = "pmctl")]
-pub struct Smc1Controller {
-    c: Smc1<f64>,
-    st: Smc1State<f64>,
-}
-
-#[pymethods]
-impl Smc1Controller {
-    #[new]
-    #[pyo3(signature = (*, lambda_=None, eta=None, boundary_layer=None, f_uncertainty=None, b_low=None, b_high=None, beta=None, b_floor=None, params=None, dt=0.01, model=None))]
-    fn new(
-        lambda_: Option<&Bound<'_, PyAny>>,
-        eta: Option<&Bound<'_, PyAny>>,
-        boundary_layer: Option<&Bound<'_, PyAny>>,
-        f_uncertainty: Option<&Bound<'_, PyAny>>,
-        b_low: Option<&Bound<'_, PyAny>>,
-        b_high: Option<&Bound<'_, PyAny>>,
-        beta: Option<&Bound<'_, PyAny>>,
-        b_floor: Option<&Bound<'_, PyAny>>,
-        params: Option<&Bound<'_, PyAny>>,
-        dt: f64,
-        model: Option<&Bound<'_, OneJointLimb>>,
-    ) -> PyResult<Self> {
-        let mut p = match some(params) {
-            Some(d) => from_dict::<Smc1Params>(d, "params")?,
-            None => Smc1Params::default(),
-        };
-        let fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); 7] = [
-            (lambda_, "lambda", &mut p.lambda),
-            (eta, "eta", &mut p.eta),
-            (boundary_layer, "boundary_layer", &mut p.boundary_layer),
-            (f_uncertainty, "f_uncertainty", &mut p.f_uncertainty),
-            (b_low, "b_low", &mut p.b_low),
-            (b_high, "b_high", &mut p.b_high),
-            (b_floor, "b_floor", &mut p.b_floor),
-        ];
-        for (v, name, slot) in fields {
-            if let Some(v) = some(v) {
-                *slot = scalar(v, name)?;
+            if let Some(b) = some(beta) {
+                p.beta = Some(scalar(b, "beta")?);
             }
+            let limb = match model {
+                Some(m) => m.get().limb,
+                None => pm_model::OneJointLimb::chapter6(14.6, pm_model::PressureLimits::default()).map_err(self::model)?,
+            };
+            let c = Smc1::try_build(limb, &p, dt).map_err(self::model)?;
+            Ok(Self { st: c.initial_state(), c })
         }
-        if let Some(b) = some(beta) {
-            p.beta = Some(scalar(b, "beta")?);
+
+        /// The gain margin `β` in use.
+        #[getter]
+        fn beta(&self) -> f64 {
+            self.c.beta()
         }
-        let limb = match model {
-            Some(m) => m.get().limb,
-            None => pm_model::OneJointLimb::chapter6(14.6, pm_model::PressureLimits::default()).map_err(self::model)?,
-        };
-        let c = Smc1::try_build(limb, &p, dt).map_err(self::model)?;
-        Ok(Self { st: c.initial_state(), c })
-    }
-
-    /// The gain margin `β` in use.
-    #[getter]
-    fn beta(&self) -> f64 {
-        self.c.beta()
-    }
-
-    /// One control period; returns `(Δp, diagnostics)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        theta_ref: &Bound<'py, PyAny>,
-        dtheta_ref: &Bound<'py, PyAny>,
-        ddtheta_ref: &Bound<'py, PyAny>,
-    ) -> PyResult<StepOut<'py>> {
-        step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
-    }
-
-    /// Back to the state before the first period.
-    fn reset(&mut self) {
-        self.st = self.c.initial_state();
-    }
-
-    /// The control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.c.period()
     }
 }
 
 type Pid2 = Pid<f64, [AntagonisticPair<f64>; 2], 2>;
 
-/// Two-joint PID baseline with output limits, anti-windup and a filtered derivative.
-#[pyclass(module = "pmctl")]
-pub struct PidController {
-    c: Pid2,
-    st: PidState<f64, 2, 4>,
-}
-
-#[pymethods]
-impl PidController {
-    #[new]
-    #[pyo3(signature = (*, kp=None, ki=None, kd=None, derivative_filter=None, output_min=None, output_max=None, direction=None, omega=8.0, theta0=None, params=None, dt=0.01, model=None))]
-    fn new(
-        kp: Option<&Bound<'_, PyAny>>,
-        ki: Option<&Bound<'_, PyAny>>,
-        kd: Option<&Bound<'_, PyAny>>,
-        derivative_filter: Option<&Bound<'_, PyAny>>,
-        output_min: Option<&Bound<'_, PyAny>>,
-        output_max: Option<&Bound<'_, PyAny>>,
-        direction: Option<&Bound<'_, PyAny>>,
-        omega: f64,
-        theta0: Option<&Bound<'_, PyAny>>,
-        params: Option<&Bound<'_, PyAny>>,
-        dt: f64,
-        model: Option<&Bound<'_, Arm2>>,
-    ) -> PyResult<Self> {
-        let arm = arm_model(model);
-        let (s, e) = arm.pairs();
-        let mut p = match some(params) {
-            Some(d) => from_dict::<PidParams<2>>(d, "params")?,
-            None => {
-                // As the closed loop tunes it: triple pole at −ω against the model's
-                // input gains at rest at `theta0` (default (−π/4, π/2)).
-                if !(omega.is_finite() && omega > 0.0) {
-                    return Err(model_err_positive("omega"));
+controller_class! {
+    /// Two-joint PID baseline with output limits, anti-windup and a filtered derivative.
+    PidController(Pid2, PidState<f64, 2, 4>) {
+        #[new]
+        #[pyo3(signature = (*, kp=None, ki=None, kd=None, derivative_filter=None, output_min=None, output_max=None, direction=None, omega=8.0, theta0=None, params=None, dt=0.01, model=None))]
+        fn new(
+            kp: Option<&Bound<'_, PyAny>>,
+            ki: Option<&Bound<'_, PyAny>>,
+            kd: Option<&Bound<'_, PyAny>>,
+            derivative_filter: Option<&Bound<'_, PyAny>>,
+            output_min: Option<&Bound<'_, PyAny>>,
+            output_max: Option<&Bound<'_, PyAny>>,
+            direction: Option<&Bound<'_, PyAny>>,
+            omega: f64,
+            theta0: Option<&Bound<'_, PyAny>>,
+            params: Option<&Bound<'_, PyAny>>,
+            dt: f64,
+            model: Option<&Bound<'_, Arm2>>,
+        ) -> PyResult<Self> {
+            let arm = arm_model(model);
+            let (s, e) = arm.pairs();
+            let mut p = match some(params) {
+                Some(d) => from_dict::<PidParams<2>>(d, "params")?,
+                None => {
+                    // As the closed loop tunes it: triple pole at −ω against the model's
+                    // input gains at rest at `theta0` (default (−π/4, π/2)).
+                    if !(omega.is_finite() && omega > 0.0) {
+                        return Err(model_err_positive("omega"));
+                    }
+                    let q = match some(theta0) {
+                        Some(t) => fixed::<2>(t, "theta0")?,
+                        None => [-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2],
+                    };
+                    let q = nalgebra::Vector2::new(q[0], q[1]);
+                    let g = arm.affine(&q, &nalgebra::Vector2::zeros(), &[Inflation::Inflating; 4]).g;
+                    let mk = |b: f64, pair: &AntagonisticPair<f64>| {
+                        let (lo, hi) = pair.dp_range();
+                        PidJointParams::from_bandwidth(b, omega, lo, hi)
+                    };
+                    PidParams { joints: [mk(g[(0, 0)], s), mk(g[(1, 1)], e)] }
                 }
-                let q = match some(theta0) {
-                    Some(t) => fixed::<2>(t, "theta0")?,
-                    None => [-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2],
-                };
-                let q = nalgebra::Vector2::new(q[0], q[1]);
-                let g = arm.affine(&q, &nalgebra::Vector2::zeros(), &[Inflation::Inflating; 4]).g;
-                let mk = |b: f64, pair: &AntagonisticPair<f64>| {
-                    let (lo, hi) = pair.dp_range();
-                    PidJointParams::from_bandwidth(b, omega, lo, hi)
-                };
-                PidParams { joints: [mk(g[(0, 0)], s), mk(g[(1, 1)], e)] }
-            }
-        };
-        type Field = fn(&mut PidJointParams) -> &mut f64;
-        let fields: [(Option<&Bound<'_, PyAny>>, &str, Field); 7] = [
-            (kp, "kp", |j| &mut j.kp),
-            (ki, "ki", |j| &mut j.ki),
-            (kd, "kd", |j| &mut j.kd),
-            (derivative_filter, "derivative_filter", |j| &mut j.derivative_filter),
-            (output_min, "output_min", |j| &mut j.output_min),
-            (output_max, "output_max", |j| &mut j.output_max),
-            (direction, "direction", |j| &mut j.direction),
-        ];
-        for (v, name, field) in fields {
-            if let Some(v) = some(v) {
-                let vals = pair(v, name)?;
-                for (j, x) in p.joints.iter_mut().zip(vals) {
-                    *field(j) = x;
+            };
+            type Field = fn(&mut PidJointParams) -> &mut f64;
+            let fields: [(Option<&Bound<'_, PyAny>>, &str, Field); 7] = [
+                (kp, "kp", |j| &mut j.kp),
+                (ki, "ki", |j| &mut j.ki),
+                (kd, "kd", |j| &mut j.kd),
+                (derivative_filter, "derivative_filter", |j| &mut j.derivative_filter),
+                (output_min, "output_min", |j| &mut j.output_min),
+                (output_max, "output_max", |j| &mut j.output_max),
+                (direction, "direction", |j| &mut j.direction),
+            ];
+            for (v, name, field) in fields {
+                if let Some(v) = some(v) {
+                    let vals = pair(v, name)?;
+                    for (j, x) in p.joints.iter_mut().zip(vals) {
+                        *field(j) = x;
+                    }
                 }
             }
+            let c = Pid2::try_build(&p, [*s, *e], &arm.nominal_pressures(), dt).map_err(self::model)?;
+            Ok(Self { st: c.initial_state(), c })
         }
-        let c = Pid2::try_build(&p, [*s, *e], &arm.nominal_pressures(), dt).map_err(self::model)?;
-        Ok(Self { st: c.initial_state(), c })
-    }
-
-    /// One control period; returns `(Δp, diagnostics)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        theta_ref: &Bound<'py, PyAny>,
-        dtheta_ref: &Bound<'py, PyAny>,
-        ddtheta_ref: &Bound<'py, PyAny>,
-    ) -> PyResult<StepOut<'py>> {
-        step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
-    }
-
-    /// Back to the state before the first period.
-    fn reset(&mut self) {
-        self.st = self.c.initial_state();
-    }
-
-    /// The control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.c.period()
     }
 }
 
@@ -462,66 +360,37 @@ fn model_err_positive(name: &'static str) -> PyErr {
     model(pm_model::ModelError::NotPositive(name))
 }
 
-/// Chapter 5 linear state feedback `P = k·y1 + c·y2` for the hanging mass.
-#[pyclass(module = "pmctl")]
-pub struct StateFeedbackController {
-    c: StateFeedback<f64>,
-    st: CommandMemory<f64, 1, 1>,
-}
-
-#[pymethods]
-impl StateFeedbackController {
-    #[new]
-    #[pyo3(signature = (*, k_position=None, c=None, pressure_min=None, pressure_max=None, params=None, dt=0.01))]
-    fn new(
-        k_position: Option<&Bound<'_, PyAny>>,
-        c: Option<&Bound<'_, PyAny>>,
-        pressure_min: Option<&Bound<'_, PyAny>>,
-        pressure_max: Option<&Bound<'_, PyAny>>,
-        params: Option<&Bound<'_, PyAny>>,
-        dt: f64,
-    ) -> PyResult<Self> {
-        let mut p = match some(params) {
-            Some(d) => from_dict::<StateFeedbackParams>(d, "params")?,
-            None => StateFeedbackParams::default(),
-        };
-        let fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); 4] = [
-            (k_position, "k_position", &mut p.k_position),
-            (c, "c", &mut p.c),
-            (pressure_min, "pressure_min", &mut p.pressure_min),
-            (pressure_max, "pressure_max", &mut p.pressure_max),
-        ];
-        for (v, name, slot) in fields {
-            if let Some(v) = some(v) {
-                *slot = scalar(v, name)?;
+controller_class! {
+    /// Chapter 5 linear state feedback `P = k·y1 + c·y2` for the hanging mass.
+    StateFeedbackController(StateFeedback<f64>, CommandMemory<f64, 1, 1>) {
+        #[new]
+        #[pyo3(signature = (*, k_position=None, c=None, pressure_min=None, pressure_max=None, params=None, dt=0.01))]
+        fn new(
+            k_position: Option<&Bound<'_, PyAny>>,
+            c: Option<&Bound<'_, PyAny>>,
+            pressure_min: Option<&Bound<'_, PyAny>>,
+            pressure_max: Option<&Bound<'_, PyAny>>,
+            params: Option<&Bound<'_, PyAny>>,
+            dt: f64,
+        ) -> PyResult<Self> {
+            let mut p = match some(params) {
+                Some(d) => from_dict::<StateFeedbackParams>(d, "params")?,
+                None => StateFeedbackParams::default(),
+            };
+            let fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); 4] = [
+                (k_position, "k_position", &mut p.k_position),
+                (c, "c", &mut p.c),
+                (pressure_min, "pressure_min", &mut p.pressure_min),
+                (pressure_max, "pressure_max", &mut p.pressure_max),
+            ];
+            for (v, name, slot) in fields {
+                if let Some(v) = some(v) {
+                    *slot = scalar(v, name)?;
+                }
             }
+            let ctl = StateFeedback::try_build(&p, dt).map_err(model)?;
+            Ok(Self { st: ctl.initial_state(), c: ctl })
         }
-        let ctl = StateFeedback::try_build(&p, dt).map_err(model)?;
-        Ok(Self { st: ctl.initial_state(), c: ctl })
-    }
-
-    /// One control period; returns `(P, diagnostics)`.
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        theta_ref: &Bound<'py, PyAny>,
-        dtheta_ref: &Bound<'py, PyAny>,
-        ddtheta_ref: &Bound<'py, PyAny>,
-    ) -> PyResult<StepOut<'py>> {
-        step(py, &self.c, &mut self.st, theta, dtheta, theta_ref, dtheta_ref, ddtheta_ref)
-    }
-
-    /// Back to the state before the first period.
-    fn reset(&mut self) {
-        self.st = self.c.initial_state();
-    }
-
-    /// The control period (s).
-    #[getter]
-    fn period(&self) -> f64 {
-        self.c.period()
     }
 }
 
