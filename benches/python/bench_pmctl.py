@@ -22,8 +22,15 @@ inverse kinematics every period, 10 ms, one RK4 step per period, end stops, 500 
    =2 (a subprocess each, since rayon's pool is fixed at the first sweep), for the
    scaling with cores; "ch7-circle" under SMC and the built-in "ch8-circle" (ISMC).
 
-Every figure is a median over repeated runs of this one invocation; ratios are formed
-from those medians. The max |e| (t >= 1 s) of every implementation is printed so that
+Steps 1-4 run pinned to one CPU (``--cpu``, default 0; the Rust subprocess inherits
+it), so that every implementation runs under the same conditions; the sweeps get every
+CPU.
+
+The implementations are timed in interleaved rounds (``--rounds``, default 7): the
+machine is shared, and its speed drifts by up to 1.5x for seconds at a time, for all
+implementations alike. A time is the median over the rounds of each round's median; a
+ratio is formed within each round (both sides measured seconds apart) and the median
+over the rounds is quoted. All figures come from one invocation. The max |e| (t >= 1 s) of every implementation is printed so that
 the runs are seen to compute the same loop.
 """
 
@@ -108,73 +115,123 @@ print(json.dumps({"seconds": dt, "n": n, "diverged": int(r.metrics["diverged"].s
 """
 
 
+def all_cpus():
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, range(os.cpu_count() or 1))
+
+
 def sweep(scenario, controller, n, threads):
     env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
     out = subprocess.run([sys.executable, "-c", SWEEP_CHILD, scenario, controller or "", str(n)],
-                         env=env, check=True, capture_output=True, text=True).stdout
+                         env=env, check=True, capture_output=True, text=True, preexec_fn=all_cpus).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeat", type=int, default=20, help="timed runs of the NumPy and numba loops (default 20)")
-    ap.add_argument("--simulate-repeat", type=int, default=200, help="timed pmctl.simulate calls (default 200)")
-    ap.add_argument("--rust-repeat", type=int, default=1000, help="timed runs of the Rust loop (default 1000)")
+    ap.add_argument("--repeat", type=int, default=28,
+                    help="timed runs of the NumPy loop, over all rounds (numba: 5x; default 28)")
+    ap.add_argument("--simulate-repeat", type=int, default=280,
+                    help="timed pmctl.simulate calls, over all rounds (default 280)")
+    ap.add_argument("--rust-repeat", type=int, default=1400,
+                    help="timed runs of the Rust loop, over all rounds (default 1400)")
     ap.add_argument("--sweep-n", type=int, default=10_000, help="runs per sweep (default 10000)")
+    ap.add_argument("--rounds", type=int, default=7, help="interleaved measurement rounds (default 7)")
+    ap.add_argument("--sweep-rounds", type=int, default=3, help="sweeps per configuration (default 3)")
     ap.add_argument("--skip-numpy", action="store_true")
     ap.add_argument("--skip-sweep", action="store_true")
+    ap.add_argument("--cpu", type=int, default=0,
+                    help="pin the single-threaded timings (this process and the Rust subprocess) to this CPU, "
+                         "-1 for no pinning (default 0); sweeps always get every CPU")
     ap.add_argument("--cargo", default=os.environ.get("CARGO", "cargo"))
     ap.add_argument("--cargo-target-dir", default=os.environ.get("CARGO_TARGET_DIR"),
                     help="CARGO_TARGET_DIR for the Rust timing (default: the environment's)")
     ap.add_argument("--json", metavar="PATH", help="write every figure as JSON to PATH")
     args = ap.parse_args(argv)
 
-    doc = {"benchmark": "two_joint_smc_circle_5s", "periods": PERIODS, "python": sys.version.split()[0],
+    if args.cpu >= 0 and hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {args.cpu})
+    doc = {"benchmark": "two_joint_smc_circle_5s", "pinned_cpu": args.cpu, "periods": PERIODS, "python": sys.version.split()[0],
            "numpy": np.__version__, "numba": numba.__version__ if numba else None,
            "pmctl": getattr(pmctl, "__version__", None) if pmctl else None,
            "machine": platform.machine(), "cpus": os.cpu_count(), "results": {}}
     res = doc["results"]
 
+    # Interleaved rounds: each round times every implementation once more, so that load
+    # from other processes on the machine falls on all of them alike; the figures are
+    # medians over all rounds (per-run samples for Python, per-round medians for Rust).
+    samples = {k: [] for k in ("numpy", "numba", "rust_loop", "rust_scenario", "pmctl_simulate")}
+    compile_s = closed_loop_numba.compile_all() if closed_loop_numba is not None else None
+    errs = {}
     if not args.skip_numpy:
-        med, mn, _ = median_time(lambda: closed_loop_numpy.simulate(n_periods=PERIODS), args.repeat)
-        res["numpy"] = {"run_s_median": med, "run_s_min": mn,
-                        "max_abs_err": max_err(closed_loop_numpy.simulate(n_periods=PERIODS))}
+        errs["numpy"] = max_err(closed_loop_numpy.simulate(n_periods=PERIODS))
     if closed_loop_numba is not None:
-        compile_s = closed_loop_numba.compile_all()
-        med, mn, _ = median_time(lambda: closed_loop_numba.simulate(n_periods=PERIODS), args.repeat)
-        res["numba"] = {"run_s_median": med, "run_s_min": mn, "compile_s": compile_s,
-                        "max_abs_err": max_err(closed_loop_numba.simulate(n_periods=PERIODS))}
-
-    rust = rust_loop(args.cargo, args.cargo_target_dir, args.rust_repeat)
-    for key, name in (("arm2-5s-smc", "rust_loop"), ("scenario-ch7-circle-smc", "rust_scenario")):
-        d = rust[key]
-        res[name] = {"run_s_median": d["run_ns_median"] * 1e-9, "run_s_min": d["run_ns_min"] * 1e-9,
-                     "max_abs_err": d["max_abs_err_t_ge_1s_rad"], "source": f"closed_loop_timing {key}"}
-
+        errs["numba"] = max_err(closed_loop_numba.simulate(n_periods=PERIODS))
+    sim = None
     if pmctl is not None:
         sim = lambda: pmctl.simulate("ch7-circle", controller="smc")  # noqa: E731
-        med, mn, _ = median_time(sim, args.simulate_repeat, warmup=5)
-        r = sim()
-        res["pmctl_simulate"] = {"run_s_median": med, "run_s_min": mn,
-                                 "max_abs_err": [float(v) for v in r.metrics["max_error"]]}
-        if not args.skip_sweep:
-            sw = {}
+        errs["pmctl_simulate"] = [float(v) for v in sim().metrics["max_error"]]
+    rust_errs = {}
+    per_round = max(1, args.repeat // args.rounds)
+    for _ in range(args.rounds):
+        if not args.skip_numpy:
+            samples["numpy"].append(median_time(lambda: closed_loop_numpy.simulate(n_periods=PERIODS), per_round)[0])
+        if closed_loop_numba is not None:
+            samples["numba"].append(median_time(lambda: closed_loop_numba.simulate(n_periods=PERIODS),
+                                                per_round * 5)[0])
+        rust = rust_loop(args.cargo, args.cargo_target_dir, max(1, args.rust_repeat // args.rounds))
+        for key, name in (("arm2-5s-smc", "rust_loop"), ("scenario-ch7-circle-smc", "rust_scenario")):
+            samples[name].append(rust[key]["run_ns_median"] * 1e-9)
+            rust_errs[name] = rust[key]["max_abs_err_t_ge_1s_rad"]
+        if sim is not None:
+            samples["pmctl_simulate"].append(
+                median_time(sim, max(1, args.simulate_repeat // args.rounds), warmup=3)[0])
+    errs.update(rust_errs)
+    for name, v in samples.items():
+        if v:
+            res[name] = {"run_s_median": statistics.median(v), "run_s_min": min(v), "round_medians_s": v,
+                         "max_abs_err": errs[name]}
+    # Paired ratios: formed within each round (same machine state), median over rounds.
+    def paired(a, b):
+        if a in res and b in res:
+            return statistics.median(x / y for x, y in zip(samples[a], samples[b]))
+        return None
+    doc["paired_ratios"] = {
+        "numpy/rust_loop": paired("numpy", "rust_loop"),
+        "numba/rust_loop": paired("numba", "rust_loop"),
+        "pmctl_simulate/rust_loop": paired("pmctl_simulate", "rust_loop"),
+        "pmctl_simulate/rust_scenario": paired("pmctl_simulate", "rust_scenario"),
+    }
+    if compile_s is not None:
+        res["numba"]["compile_s"] = compile_s
+    if pmctl is not None and not args.skip_sweep:
+        sw = {}
+        for _ in range(args.sweep_rounds):
             for scenario, controller in (("ch7-circle", "smc"), ("ch8-circle", None)):
                 for threads in (1, 2):
-                    sw[f"{scenario}/{controller or 'default'}/{threads}"] = sweep(scenario, controller,
-                                                                                args.sweep_n, threads)
-            res["pmctl_sweep"] = sw
+                    key = f"{scenario}/{controller or 'default'}/{threads}"
+                    sw.setdefault(key, []).append(sweep(scenario, controller, args.sweep_n, threads))
+        res["pmctl_sweep"] = {
+            key: {"seconds": statistics.median(d["seconds"] for d in runs), "n": runs[0]["n"],
+                  "diverged": runs[0]["diverged"], "rounds": [d["seconds"] for d in runs]}
+            for key, runs in sw.items()
+        }
 
     # ---- report --------------------------------------------------------------------------
-    print(f"two-joint SMC closed loop, circle (7.38), {PERIODS} periods (5 s); medians of one run "
-          f"(NumPy/numba {args.repeat}, Rust {args.rust_repeat}, pmctl.simulate {args.simulate_repeat} runs)")
-    print(f"{'implementation':<16} {'5 s run':>12} {'per period':>12}   max|e| t>=1s (sh, el) [rad]")
+    print(f"two-joint SMC closed loop, circle (7.38), {PERIODS} periods (5 s); one invocation, "
+          f"{args.rounds} interleaved rounds (per round: NumPy {max(1, args.repeat // args.rounds)} runs, "
+          f"numba {5 * max(1, args.repeat // args.rounds)}, Rust {max(1, args.rust_repeat // args.rounds)}, "
+          f"pmctl.simulate {max(1, args.simulate_repeat // args.rounds)});\n"
+          f"time = median over rounds of each round's median; ratios = median over rounds of the "
+          f"ratio within the round")
+    print(f"{'implementation':<16} {'5 s run':>12} {'per period':>12} {'best round':>13}   "
+          f"max|e| t>=1s (sh, el) [rad]")
     for name in ("numpy", "numba", "rust_loop", "rust_scenario", "pmctl_simulate"):
         if name in res:
             r = res[name]
             e = r["max_abs_err"]
             print(f"{name:<16} {r['run_s_median'] * 1e6:>9.1f} us {r['run_s_median'] / PERIODS * 1e9:>9.1f} ns"
-                  f"   {e[0]:.6f}, {e[1]:.6f}")
+                  f" {r['run_s_min'] * 1e6:>10.1f} us   {e[0]:.6f}, {e[1]:.6f}")
     rl = res["rust_loop"]["run_s_median"]
     checks = []
 
@@ -182,12 +239,13 @@ def main(argv=None):
         checks.append({"check": what, "value": value, "target": target, "met": bool(ok)})
 
     check("5 s two-joint loop [us]", rl * 1e6, f"< {TARGET_5S_US}", rl * 1e6 < TARGET_5S_US)
+    pr = doc["paired_ratios"]
     if "numba" in res:
-        x = res["numba"]["run_s_median"] / rl
-        check("speed-up vs numba", x, f">= {TARGET_VS_NUMBA}", x >= TARGET_VS_NUMBA)
+        x = pr["numba/rust_loop"]
+        check("speed-up vs numba (paired)", x, f">= {TARGET_VS_NUMBA}", x >= TARGET_VS_NUMBA)
     if "numpy" in res:
-        x = res["numpy"]["run_s_median"] / rl
-        check("speed-up vs NumPy", x, f">= {TARGET_VS_NUMPY}", x >= TARGET_VS_NUMPY)
+        x = pr["numpy/rust_loop"]
+        check("speed-up vs NumPy (paired)", x, f">= {TARGET_VS_NUMPY}", x >= TARGET_VS_NUMPY)
     if "pmctl_simulate" in res:
         s = res["pmctl_simulate"]["run_s_median"]
         bound = TARGET_SIMULATE_FACTOR * rl + TARGET_SIMULATE_PLUS_US * 1e-6
@@ -198,11 +256,13 @@ def main(argv=None):
         check("pmctl.simulate [us] (vs run_scenario)", s * 1e6,
               f"<= 1.3 x {rs * 1e6:.1f} + 30 = {bound_s * 1e6:.1f}", s <= bound_s)
         check("pmctl.simulate overhead over run_scenario [us]", (s - rs) * 1e6, "(info)", True)
+        check("pmctl.simulate / closed_loop::run (paired)", pr["pmctl_simulate/rust_loop"], "(info)", True)
     if "pmctl_sweep" in res:
         print(f"\npmctl.sweep, {args.sweep_n} runs of 5 s (spread 0.5), wall time per sweep")
         for key, d in res["pmctl_sweep"].items():
+            rounds = ", ".join(f"{x:.3f}" for x in d["rounds"])
             print(f"  {key:<28} {d['seconds']:7.3f} s   {d['seconds'] / d['n'] * 1e6:7.1f} us/run   "
-                  f"diverged {d['diverged']}")
+                  f"diverged {d['diverged']}   (rounds: {rounds} s)")
         for sc in ("ch7-circle/smc", "ch8-circle/default"):
             one, two = res["pmctl_sweep"][f"{sc}/1"]["seconds"], res["pmctl_sweep"][f"{sc}/2"]["seconds"]
             check(f"sweep {sc} on 2 cores [s]", two, f"< {TARGET_SWEEP_S}", two < TARGET_SWEEP_S)

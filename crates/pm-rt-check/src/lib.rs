@@ -23,6 +23,22 @@
 
 use core::panic::PanicInfo;
 
+// Canary: a crate pulling in `std` (duplicate `panic_impl` lang item).
+#[cfg(feature = "canary-std")]
+extern crate std;
+
+// Canary: a crate using the heap (no global allocator).
+#[cfg(feature = "canary-alloc")]
+extern crate alloc;
+
+/// Canary: heap use on the real-time path.
+#[cfg(feature = "canary-alloc")]
+#[no_mangle]
+pub extern "C" fn pm_canary_alloc(n: u32) -> u32 {
+    let v: alloc::vec::Vec<u32> = (0..n).collect();
+    v.len() as u32
+}
+
 use nalgebra::{Vector1, Vector2};
 use pm_control::closed_loop::{run, LoopSettings, StepRecord};
 use pm_control::fuzzy::Mamdani;
@@ -47,6 +63,14 @@ fn panic(_info: &PanicInfo) -> ! {
     loop {
         core::hint::spin_loop();
     }
+}
+
+/// Canary: a function with a reachable panic (a bounds check on a runtime index): the
+/// panic handler is then kept in the library.
+#[cfg(feature = "canary-panic")]
+#[no_mangle]
+pub extern "C" fn pm_canary_panic(i: u32) -> f32 {
+    [1.0f32, 2.0, 3.0, 4.0][i as usize]
 }
 
 /// Error code of a failed construction.
@@ -120,7 +144,8 @@ pub extern "C" fn pm_pid2_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressure
     let arm = Arm2::<f32>::nominal();
     let g = arm.affine(&Vector2::new(x[0], x[1]), &Vector2::zeros(), &[Inflation::Inflating; 4]).g;
     let (s, e) = arm.pairs();
-    let joint = |b: f32, lo: f32, hi: f32| PidJointParams::from_bandwidth(f64::from(b), 5.0, f64::from(lo), f64::from(hi));
+    let joint =
+        |b: f32, lo: f32, hi: f32| PidJointParams::from_bandwidth(f64::from(b), 5.0, f64::from(lo), f64::from(hi));
     let (slo, shi) = s.dp_range();
     let (elo, ehi) = e.dp_range();
     let params = PidParams { joints: [joint(g[(0, 0)], slo, shi), joint(g[(1, 1)], elo, ehi)] };
@@ -233,10 +258,10 @@ pub extern "C" fn pm_arm2_closed_loop_f32(x: &mut [f32; 4], periods: u32, max_er
     let mut noise = GaussianPerturbation::<f32, 2>::none();
     let mut worst = [0.0f32; 2];
     let mut sink = |rec: &StepRecord<f32, 2, 4>| {
-        for i in 0..2 {
+        for (i, w) in worst.iter_mut().enumerate() {
             let e = (rec.state.position[i] - rec.reference.position[i]).abs();
-            if e > worst[i] {
-                worst[i] = e;
+            if e > *w {
+                *w = e;
             }
         }
     };

@@ -17,12 +17,21 @@
 //!
 //! `main` calls every wrapper with inputs hidden behind [`black_box`], so none is removed
 //! as dead code or specialised to constants before the check. `main` then also serves as
-//! the tiny program of the instruction counts (callgrind): `pm-rt-no-panic count NAME N`
-//! runs one wrapper `N` times over a ring of seeded inputs and nothing else. This build
+//! the tiny program of the instruction counts (callgrind):
+//! `pm-rt-no-panic count NAME N [f32|f64 [SPREAD]]`
+//! runs one wrapper `N` times over a ring of seeded inputs and nothing else (`SPREAD`
+//! scales the measurement scatter, ±0.02 rad and ±0.2 rad/s by default: 50 gives errors
+//! up to 1 rad, saturating every pressure, for the worst-case path). This build
 //! uses the `libm` crate for `sin`/`cos`/`atan2` (nalgebra's `libm` feature, as on a
 //! microcontroller), unlike the hosted benches, which use the platform's libm.
 
 use std::hint::black_box;
+
+// With `panic = "abort"` the guard never runs and the proof would pass vacuously.
+#[cfg(panic = "abort")]
+compile_error!(
+    "build with `--profile no-panic` (panic = \"unwind\"): under panic = \"abort\" #[no_panic] proves nothing"
+);
 
 use no_panic::no_panic;
 
@@ -46,8 +55,8 @@ macro_rules! wrappers {
             use pm_model::rk4::rk4_step;
             use pm_model::{
                 AntagonisticPair, Arm2, EndEffectorPath, HangingMass, Inflation, JointLimits, JointReference,
-                JointState, ModelError, MuscleCoefficients, OneJointLimb, PairPressures, PathSample,
-                Planar2Link, Plant, SinusoidalPath,
+                JointState, ModelError, MuscleCoefficients, OneJointLimb, PairPressures, PathSample, Planar2Link,
+                Plant, SinusoidalPath,
             };
 
             type T = $t;
@@ -223,11 +232,7 @@ macro_rules! wrappers {
 
             #[no_panic]
             #[inline(never)]
-            pub fn rigid_forward_dynamics(
-                arm: &RigidArm2<T>,
-                x: &JointState<T, 2>,
-                tau: &Vector2<T>,
-            ) -> Vector2<T> {
+            pub fn rigid_forward_dynamics(arm: &RigidArm2<T>, x: &JointState<T, 2>, tau: &Vector2<T>) -> Vector2<T> {
                 arm.forward_dynamics(&x.position, &x.velocity, tau)
             }
 
@@ -399,7 +404,7 @@ macro_rules! exercise {
         };
         type T = $t;
         let l = |v: f64| v as T;
-        let (mode, name, n): (&str, &str, usize) = $mode;
+        let (mode, name, n, spread): (&str, &str, usize, f64) = $mode;
         let dt = 0.01;
 
         // Seeded inputs: the circle's joint reference at 512 instants and measurements
@@ -416,8 +421,8 @@ macro_rules! exercise {
             let t = l(k as f64 * 5.0 / RING as f64);
             let r = circle.reference(t).expect("circle is reachable");
             let x = JointState::new(
-                r.position + Vector2::new(l(rng.sym(0.02)), l(rng.sym(0.02))),
-                r.velocity + Vector2::new(l(rng.sym(0.2)), l(rng.sym(0.2))),
+                r.position + Vector2::new(l(rng.sym(0.02 * spread)), l(rng.sym(0.02 * spread))),
+                r.velocity + Vector2::new(l(rng.sym(0.2 * spread)), l(rng.sym(0.2 * spread))),
             );
             xs2.push(x);
             rs2.push(r);
@@ -427,7 +432,10 @@ macro_rules! exercise {
                 velocity: Vector1::new(l(0.4 * (0.3 * k as f64).cos())),
                 acceleration: Vector1::new(l(-0.1 * (0.3 * k as f64).sin())),
             });
-            xs1.push(JointState::new(Vector1::new(l(th + rng.sym(0.02))), Vector1::new(l(rng.sym(0.2)))));
+            xs1.push(JointState::new(
+                Vector1::new(l(th + rng.sym(0.02 * spread))),
+                Vector1::new(l(rng.sym(0.2 * spread))),
+            ));
         }
         let (xs2, rs2, xs1, rs1) = (black_box(xs2), black_box(rs2), black_box(xs1), black_box(rs1));
 
@@ -529,8 +537,12 @@ macro_rules! exercise {
             st4[k % 4]
         )));
         each!("affine", |k| sink($m::arm2_affine(&nominal, &xs2[k], &st4).a[0]));
-        each!("ik", |k| sink($m::joint_reference(&kin, &path.sample(l(k as f64 * 0.01))).map_or(l(0.0), |r| r.position[0])));
-        each!("reference", |k| sink($m::circle_reference(&circle, l(k as f64 * 0.01)).map_or(l(0.0), |r| r.position[0])));
+        each!("ik", |k| sink(
+            $m::joint_reference(&kin, &path.sample(l(k as f64 * 0.01))).map_or(l(0.0), |r| r.position[0])
+        ));
+        each!("reference", |k| sink(
+            $m::circle_reference(&circle, l(k as f64 * 0.01)).map_or(l(0.0), |r| r.position[0])
+        ));
         each!("path", |k| sink($m::path_sample(&path, l(k as f64 * 0.01)).position[0]));
         each!("limits", |k| {
             let mut x = xs2[k];
@@ -540,25 +552,33 @@ macro_rules! exercise {
         });
         each!("arm2-accel", |k| sink($m::arm2_acceleration(&table3, &xs2[k], &p4, &st4, &n2)[0]));
         each!("one-joint-accel", |k| sink($m::one_joint_acceleration(&limb, &xs1[k], &p2, &st2, &n1)[0]));
-        each!("hanging-mass-accel", |k| sink($m::hanging_mass_acceleration(
-            &mass,
-            &JointState::new(xs1[k].position * l(0.01), xs1[k].velocity * l(0.01)),
-            &[p4[k % 4]],
-            &[st4[k % 4]],
-            &n1
-        )[0]));
-        each!("rigid-dynamics", |k| sink($m::rigid_forward_dynamics(&rigid, &xs2[k], &Vector2::new(l(80.0), l(20.0)))[0]));
+        each!("hanging-mass-accel", |k| sink(
+            $m::hanging_mass_acceleration(
+                &mass,
+                &JointState::new(xs1[k].position * l(0.01), xs1[k].velocity * l(0.01)),
+                &[p4[k % 4]],
+                &[st4[k % 4]],
+                &n1
+            )[0]
+        ));
+        each!("rigid-dynamics", |k| sink(
+            $m::rigid_forward_dynamics(&rigid, &xs2[k], &Vector2::new(l(80.0), l(20.0)))[0]
+        ));
         each!("arm2-rk4", |k| sink($m::arm2_rk4(&table3, &xs2[k], &p4, &st4, h).position[0]));
-        each!("rigid-rk4", |k| sink($m::rigid_arm_rk4(&rigid, &xs2[k], &Vector2::new(l(80.0), l(20.0)), h).position[0]));
+        each!("rigid-rk4", |k| sink(
+            $m::rigid_arm_rk4(&rigid, &xs2[k], &Vector2::new(l(80.0), l(20.0)), h).position[0]
+        ));
         each!("one-joint-rk4", |k| sink($m::one_joint_rk4(&limb, &xs1[k], &p2, &st2, h).position[0]));
-        each!("hanging-mass-rk4", |k| sink($m::hanging_mass_rk4(
-            &mass,
-            &JointState::new(xs1[k].position * l(0.01), xs1[k].velocity * l(0.01)),
-            &[p4[k % 4]],
-            &[st4[k % 4]],
-            h
-        )
-        .position[0]));
+        each!("hanging-mass-rk4", |k| sink(
+            $m::hanging_mass_rk4(
+                &mass,
+                &JointState::new(xs1[k].position * l(0.01), xs1[k].velocity * l(0.01)),
+                &[p4[k % 4]],
+                &[st4[k % 4]],
+                h
+            )
+            .position[0]
+        ));
         each!("arm2-advance", |k| {
             let mut x = xs2[k];
             $m::arm2_advance(&table3, &mut x, &p4, &st4, &n2, h, black_box(1));
@@ -582,7 +602,8 @@ macro_rules! exercise {
             for _ in 0..runs {
                 let mut worst = l(0.0);
                 let mut quiet = GaussianPerturbation::<T, 2>::none();
-                let x0 = JointState::at_rest(Vector2::new(l(-std::f64::consts::FRAC_PI_4), l(std::f64::consts::FRAC_PI_2)));
+                let x0 =
+                    JointState::at_rest(Vector2::new(l(-std::f64::consts::FRAC_PI_4), l(std::f64::consts::FRAC_PI_2)));
                 let s = $m::arm2_closed_loop(&table3, &ismc, &circle, x0, black_box(500), &mut quiet, &mut worst);
                 sink(worst + s.final_state.position[0]);
             }
@@ -593,12 +614,13 @@ macro_rules! exercise {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let usage = "usage: pm-rt-no-panic [count NAME N [f32|f64]]";
-    let (mode, name, n, precision) = match args.get(1).map(String::as_str) {
-        None => ("all", "", 0, "both"),
+    let usage = "usage: pm-rt-no-panic [count NAME N [f32|f64 [SPREAD]]]";
+    let (mode, name, n, precision, spread) = match args.get(1).map(String::as_str) {
+        None => ("all", "", 0, "both", 1.0),
         Some("count") if args.len() >= 4 => {
             let n: usize = args[3].parse().expect(usage);
-            ("count", args[2].as_str(), n, args.get(4).map_or("f64", String::as_str))
+            let spread: f64 = args.get(5).map_or(1.0, |s| s.parse().expect(usage));
+            ("count", args[2].as_str(), n, args.get(4).map_or("f64", String::as_str), spread)
         }
         _ => {
             eprintln!("{usage}");
@@ -607,10 +629,10 @@ fn main() {
     };
     let mut total = 0.0;
     if precision != "f32" {
-        total += exercise!(p64, f64, (mode, name, n));
+        total += exercise!(p64, f64, (mode, name, n, spread));
     }
     if precision != "f64" {
-        total += exercise!(p32, f32, (mode, name, n));
+        total += exercise!(p32, f32, (mode, name, n, spread));
     }
     #[cfg(feature = "canary")]
     {
