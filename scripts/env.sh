@@ -1,5 +1,6 @@
 # Shared by scripts/reproduce.sh and scripts/test.sh: a project virtualenv in .venv
-# with the pmctl package built from this checkout. Sourced, not executed.
+# with the pmctl package built from this checkout. Sourced, not executed; extra pip
+# packages in $EXTRA_PIP (space-separated).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -10,4 +11,5 @@ fi
 # shellcheck disable=SC1091
 . .venv/bin/activate
 python -m pip install --quiet --upgrade pip
-python -m pip install --quiet "./crates/pm-py[plot]" "$@"
+# shellcheck disable=SC2086
+python -m pip install --quiet "./crates/pm-py[plot]" ${EXTRA_PIP:-}

@@ -2,7 +2,8 @@
 # Sets up (virtualenv + pmctl built from source) and reproduces the dissertation's
 # simulations: figures and REPORT.md in ${1:-out/reproduction}.
 set -euo pipefail
-. "$(dirname "$0")/env.sh"
 out="${1:-out/reproduction}"
+case "$out" in /*) ;; *) out="$PWD/$out" ;; esac
+. "$(dirname "$0")/env.sh"
 pmctl reproduce --out "$out"
 echo "report: $out/REPORT.md"

@@ -2,7 +2,8 @@
 # Sets up and runs every test: Rust (unit, integration, doc, formatting, lints, the
 # no_std / no-panic checks) and Python (pytest against the freshly built package).
 set -euo pipefail
-. "$(dirname "$0")/env.sh" pytest mypy numba
+EXTRA_PIP="pytest mypy numba"
+. "$(dirname "$0")/env.sh"
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"
