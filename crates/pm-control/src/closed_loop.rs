@@ -37,6 +37,8 @@ pub struct StepRecord<T: Real, const N: usize, const M: usize> {
     pub reference_fault: bool,
     /// Coefficient scale of each muscle from heat drift (1 without it).
     pub heat_scale: [T; M],
+    /// Inflation status of each simulated muscle over the period.
+    pub status: [Inflation; M],
 }
 
 /// Receives every period of a run.
@@ -147,6 +149,7 @@ where
             at_stop,
             reference_fault,
             heat_scale,
+            status,
         });
         at_stop = stepped.advance(&mut x, &p, &status, &n, dt, settings.substeps);
         k += 1;

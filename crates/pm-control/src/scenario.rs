@@ -952,10 +952,8 @@ fn arm_controller<T: Real, R: ReferenceSource<T, 2>, S: FnMut(&Record<T>)>(
     let dt = sc.sim.dt;
     let compare = |r: &StepRecord<T, 2, 4>, rec: &mut Record<T>| {
         if compare_model {
-            // Statuses as the plant sees them this period (from the applied pressures'
-            // direction) are not in the record; the comparison uses the inflating set for
-            // both, which is what matters for the bounds of (7.16): same state, same status.
-            let st = [pm_model::Inflation::Inflating; 4];
+            // Both models at the simulated muscles' statuses of this period (figures 22–23).
+            let st = r.status;
             let est = model.affine(&r.state.position, &r.state.velocity, &st);
             let tru = plant.affine(&r.state.position, &r.state.velocity, &st);
             let row = |g: &nalgebra::Matrix2<T>| [g[(0, 0)], g[(0, 1)], g[(1, 0)], g[(1, 1)]];

@@ -148,8 +148,17 @@ def test_compare_model():
     assert mc["a_hat"].shape == (n, 2) and mc["a"].shape == (n, 2)
     assert mc["g_hat"].shape == (n, 2, 2) and mc["g"].shape == (n, 2, 2)
     nominal, table3 = pmctl.Arm2(), pmctl.Arm2.table3()
-    a_hat, g_hat = nominal.affine(r.theta[5], r.dtheta[5])
-    a, g = table3.affine(r.theta[5], r.dtheta[5])
+    # Both models are evaluated at the simulated muscles' statuses of the period: inflating
+    # while the applied pressure rises, deflating while it falls, kept when equal.
+    status = [True] * 4
+    for k in range(1, 6):
+        for i in range(4):
+            if r.pressure[k, i] > r.pressure[k - 1, i]:
+                status[i] = True
+            elif r.pressure[k, i] < r.pressure[k - 1, i]:
+                status[i] = False
+    a_hat, g_hat = nominal.affine(r.theta[5], r.dtheta[5], status=status)
+    a, g = table3.affine(r.theta[5], r.dtheta[5], status=status)
     np.testing.assert_allclose(mc["a_hat"][5], a_hat, rtol=1e-12)
     np.testing.assert_allclose(mc["g"][5], g, rtol=1e-12)
     assert pmctl.simulate("ch6-sines", duration=0.1, compare_model=True).model_comparison is None
