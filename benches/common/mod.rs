@@ -99,13 +99,8 @@ pub fn fsmc<T: Real>() -> SlidingMode2<T> {
 pub fn pid2<T: Real>() -> Pid<T, [AntagonisticPair<T>; 2], 2> {
     let arm = Arm2::<T>::nominal();
     let home = Vector2::new(T::lit(-core::f64::consts::FRAC_PI_4), T::lit(core::f64::consts::FRAC_PI_2));
-    let g = arm.affine(&home, &Vector2::zeros(), &[Inflation::Inflating; 4]).g;
+    let params = PidParams::tuned_for_arm(&arm, &JointState::at_rest(home), 5.0);
     let (s, e) = arm.pairs();
-    let mk = |b: T, pair: &AntagonisticPair<T>| {
-        let (lo, hi) = pair.dp_range();
-        PidJointParams::from_bandwidth(b.to_f64(), 5.0, lo.to_f64(), hi.to_f64())
-    };
-    let params = PidParams { joints: [mk(g[(0, 0)], s), mk(g[(1, 1)], e)] };
     Pid::try_build(&params, [*s, *e], &arm.nominal_pressures(), DT).unwrap()
 }
 

@@ -9,7 +9,8 @@
 //! limit and the error would push it further.
 
 use nalgebra::SVector;
-use pm_model::{JointReference, JointState, ModelError, Real};
+use pm_model::arm2::Arm2;
+use pm_model::{AntagonisticPair, Inflation, JointReference, JointState, ModelError, Real};
 
 use crate::allocate::Allocator;
 use crate::controller::{input_faults, CommandMemory, Controller};
@@ -63,6 +64,22 @@ pub struct PidParams<const N: usize> {
     /// One PID per joint.
     #[cfg_attr(feature = "serde", serde(with = "serde_arrays"))]
     pub joints: [PidJointParams; N],
+}
+
+impl PidParams<2> {
+    /// The two-joint baseline as the scenarios tune it: per joint
+    /// [`PidJointParams::from_bandwidth`] against the diagonal of the model's `Ĝ` at `state`
+    /// (inflating statuses), output limits at the `Δp` range where no muscle of that joint's
+    /// pair clips.
+    pub fn tuned_for_arm<T: Real>(arm: &Arm2<T>, state: &JointState<T, 2>, omega: f64) -> Self {
+        let g = arm.affine(&state.position, &state.velocity, &[Inflation::Inflating; 4]).g;
+        let (s, e) = arm.pairs();
+        let joint = |b: T, pair: &AntagonisticPair<T>| {
+            let (lo, hi) = pair.dp_range();
+            PidJointParams::from_bandwidth(b.to_f64(), omega, lo.to_f64(), hi.to_f64())
+        };
+        Self { joints: [joint(g[(0, 0)], s), joint(g[(1, 1)], e)] }
+    }
 }
 
 #[cfg(feature = "serde")]

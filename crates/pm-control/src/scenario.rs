@@ -975,20 +975,12 @@ fn arm_controller<T: Real, R: ReferenceSource<T, 2>, S: FnMut(&Record<T>)>(
             drive(sc, plant, &c, reference, x0, sink, compare)
         }
         ControllerSpec::Pid(spec) => {
-            let st = [pm_model::Inflation::Inflating; 4];
-            let g = model.affine(&x0.position, &x0.velocity, &st).g;
-            let (s, e) = model.pairs();
-            let joints = match spec.joints {
-                Some(j) => j,
-                None => {
-                    let mk = |b: T, pair: &AntagonisticPair<T>| {
-                        let (lo, hi) = pair.dp_range();
-                        PidJointParams::from_bandwidth(b.to_f64(), spec.omega, lo.to_f64(), hi.to_f64())
-                    };
-                    [mk(g[(0, 0)], s), mk(g[(1, 1)], e)]
-                }
+            let params = match spec.joints {
+                Some(joints) => PidParams { joints },
+                None => PidParams::tuned_for_arm(model, &x0, spec.omega),
             };
-            let c = Pid::<T, _, 2>::try_build(&PidParams { joints }, [*s, *e], &model.nominal_pressures(), dt)?;
+            let (s, e) = model.pairs();
+            let c = Pid::<T, _, 2>::try_build(&params, [*s, *e], &model.nominal_pressures(), dt)?;
             drive(sc, plant, &c, reference, x0, sink, compare)
         }
         _ => Err(ModelError::OutOfRange("controller: not applicable to the two-joint arm")),

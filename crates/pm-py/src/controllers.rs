@@ -12,7 +12,7 @@ use pm_control::{
     AntiWindup, BandwidthLaw, CommandMemory, Controller, FuzzyBandwidthParams, GainLaw, IntegralSmc, IsmcParams, Pid,
     PidJointParams, PidParams, SlidingMode2, SlidingModeParams, Smc1, Smc1Params, StateFeedback, StateFeedbackParams,
 };
-use pm_model::{AntagonisticPair, Inflation, JointReference, JointState};
+use pm_model::{AntagonisticPair, JointReference, JointState};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -111,16 +111,31 @@ fn scalar(o: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
     Ok(fixed::<1>(o, name)?[0])
 }
 
+/// The parameters from `params` (a dict in the TOML structure), or `default`.
+fn params_or<P: serde::de::DeserializeOwned>(params: Option<&Bound<'_, PyAny>>, default: P) -> PyResult<P> {
+    match some(params) {
+        Some(d) => from_dict::<P>(d, "params"),
+        None => Ok(default),
+    }
+}
+
+/// Overwrites each scalar field whose keyword argument was given.
+fn set_scalars<const N: usize>(fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); N]) -> PyResult<()> {
+    for (v, name, slot) in fields {
+        if let Some(v) = some(v) {
+            *slot = scalar(v, name)?;
+        }
+    }
+    Ok(())
+}
+
 fn sliding_params(
     base: SlidingModeParams,
     params: Option<&Bound<'_, PyAny>>,
     boundary_layer: Option<&Bound<'_, PyAny>>,
     k: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SlidingModeParams> {
-    let mut p = match some(params) {
-        Some(d) => from_dict::<SlidingModeParams>(d, "params")?,
-        None => base,
-    };
+    let mut p = params_or(params, base)?;
     if let Some(b) = some(boundary_layer) {
         p.boundary_layer = pair(b, "boundary_layer")?;
     }
@@ -204,10 +219,7 @@ controller_class! {
             dt: f64,
             model: Option<&Bound<'_, Arm2>>,
         ) -> PyResult<Self> {
-            let mut p = match some(params) {
-                Some(d) => from_dict::<IsmcParams>(d, "params")?,
-                None => IsmcParams::default(),
-            };
+            let mut p = params_or(params, IsmcParams::default())?;
             if let Some(v) = some(lambda1) {
                 p.lambda1 = pair(v, "lambda1")?;
             }
@@ -251,10 +263,7 @@ controller_class! {
             dt: f64,
             model: Option<&Bound<'_, OneJointLimb>>,
         ) -> PyResult<Self> {
-            let mut p = match some(params) {
-                Some(d) => from_dict::<Smc1Params>(d, "params")?,
-                None => Smc1Params::default(),
-            };
+            let mut p = params_or(params, Smc1Params::default())?;
             let fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); 7] = [
                 (lambda_, "lambda", &mut p.lambda),
                 (eta, "eta", &mut p.eta),
@@ -264,11 +273,7 @@ controller_class! {
                 (b_high, "b_high", &mut p.b_high),
                 (b_floor, "b_floor", &mut p.b_floor),
             ];
-            for (v, name, slot) in fields {
-                if let Some(v) = some(v) {
-                    *slot = scalar(v, name)?;
-                }
-            }
+            set_scalars(fields)?;
             if let Some(b) = some(beta) {
                 p.beta = Some(scalar(b, "beta")?);
             }
@@ -323,13 +328,8 @@ controller_class! {
                         Some(t) => fixed::<2>(t, "theta0")?,
                         None => [-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2],
                     };
-                    let q = nalgebra::Vector2::new(q[0], q[1]);
-                    let g = arm.affine(&q, &nalgebra::Vector2::zeros(), &[Inflation::Inflating; 4]).g;
-                    let mk = |b: f64, pair: &AntagonisticPair<f64>| {
-                        let (lo, hi) = pair.dp_range();
-                        PidJointParams::from_bandwidth(b, omega, lo, hi)
-                    };
-                    PidParams { joints: [mk(g[(0, 0)], s), mk(g[(1, 1)], e)] }
+                    let rest = JointState::at_rest(nalgebra::Vector2::new(q[0], q[1]));
+                    PidParams::tuned_for_arm(&arm, &rest, omega)
                 }
             };
             type Field = fn(&mut PidJointParams) -> &mut f64;
@@ -373,21 +373,14 @@ controller_class! {
             params: Option<&Bound<'_, PyAny>>,
             dt: f64,
         ) -> PyResult<Self> {
-            let mut p = match some(params) {
-                Some(d) => from_dict::<StateFeedbackParams>(d, "params")?,
-                None => StateFeedbackParams::default(),
-            };
+            let mut p = params_or(params, StateFeedbackParams::default())?;
             let fields: [(Option<&Bound<'_, PyAny>>, &str, &mut f64); 4] = [
                 (k_position, "k_position", &mut p.k_position),
                 (c, "c", &mut p.c),
                 (pressure_min, "pressure_min", &mut p.pressure_min),
                 (pressure_max, "pressure_max", &mut p.pressure_max),
             ];
-            for (v, name, slot) in fields {
-                if let Some(v) = some(v) {
-                    *slot = scalar(v, name)?;
-                }
-            }
+            set_scalars(fields)?;
             let ctl = StateFeedback::try_build(&p, dt).map_err(model)?;
             Ok(Self { st: ctl.initial_state(), c: ctl })
         }

@@ -42,7 +42,7 @@ pub extern "C" fn pm_canary_alloc(n: u32) -> u32 {
 use nalgebra::{Vector1, Vector2};
 use pm_control::closed_loop::{run, LoopSettings, StepRecord};
 use pm_control::fuzzy::Mamdani;
-use pm_control::pid::{Pid, PidJointParams, PidParams};
+use pm_control::pid::{Pid, PidParams};
 use pm_control::reference::{PathReference, ReferenceSource};
 use pm_control::scenario::{run_scenario, ControllerKind, Scenario, ScenarioName};
 use pm_control::{
@@ -142,13 +142,8 @@ pub extern "C" fn pm_fsmc_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressure
 #[no_mangle]
 pub extern "C" fn pm_pid2_f32(x: &[f32; 4], r: &[f32; 6], periods: u32, pressures: &mut [f32; 4]) -> u8 {
     let arm = Arm2::<f32>::nominal();
-    let g = arm.affine(&Vector2::new(x[0], x[1]), &Vector2::zeros(), &[Inflation::Inflating; 4]).g;
+    let params = PidParams::tuned_for_arm(&arm, &JointState::at_rest(Vector2::new(x[0], x[1])), 5.0);
     let (s, e) = arm.pairs();
-    let joint =
-        |b: f32, lo: f32, hi: f32| PidJointParams::from_bandwidth(f64::from(b), 5.0, f64::from(lo), f64::from(hi));
-    let (slo, shi) = s.dp_range();
-    let (elo, ehi) = e.dp_range();
-    let params = PidParams { joints: [joint(g[(0, 0)], slo, shi), joint(g[(1, 1)], elo, ehi)] };
     match Pid::<f32, _, 2>::try_build(&params, [*s, *e], &arm.nominal_pressures(), 0.01) {
         Ok(c) => step2(&c, x, r, periods, pressures),
         Err(_) => BUILD_ERROR,

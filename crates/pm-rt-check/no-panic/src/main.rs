@@ -445,14 +445,10 @@ macro_rules! exercise {
         let smc = black_box(SlidingMode2::try_build(nominal, &SlidingModeParams::smc(), dt).unwrap());
         let fsmc = black_box(SlidingMode2::try_build(nominal, &SlidingModeParams::fsmc(), dt).unwrap());
         let (sp, ep) = nominal.pairs();
-        let g0 = nominal.affine(&xs2[0].position, &Vector2::zeros(), &[Inflation::Inflating; 4]).g;
-        let pj = |b: T, pair: &pm_model::AntagonisticPair<T>| {
-            let (lo, hi) = pair.dp_range();
-            PidJointParams::from_bandwidth(b as f64, 5.0, lo as f64, hi as f64)
-        };
+        let rest = JointState::at_rest(xs2[0].position);
         let pid2 = black_box(
             $m::Pid2::try_build(
-                &PidParams { joints: [pj(g0[(0, 0)], sp), pj(g0[(1, 1)], ep)] },
+                &PidParams::tuned_for_arm(&nominal, &rest, 5.0),
                 [*sp, *ep],
                 &nominal.nominal_pressures(),
                 dt,
