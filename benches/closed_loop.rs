@@ -12,7 +12,6 @@
 mod common;
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use pm_control::scenario::{run_scenario, ControllerKind, Scenario, ScenarioName};
@@ -66,10 +65,7 @@ fn all(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default()
-        .sample_size(30)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3));
+    config = common::config(30, 3);
     targets = all
 }
 criterion_main!(benches);

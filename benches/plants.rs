@@ -10,7 +10,6 @@
 mod common;
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use common::RING;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -150,10 +149,7 @@ fn all(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default()
-        .sample_size(50)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2));
+    config = common::config(50, 2);
     targets = all
 }
 criterion_main!(benches);

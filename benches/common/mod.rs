@@ -208,3 +208,12 @@ pub fn limb_plant<T: Real>() -> OneJointLimb<T> {
     let u = pm_model::one_joint::LimbUncertainty { delta_f: T::lit(0.2), delta_b: T::lit(-0.2) };
     limb::<T>().with_uncertainty(u).unwrap()
 }
+
+/// The criterion settings of every bench: `samples` samples, 0.5 s warm-up, `seconds` of
+/// measurement (kept modest so `cargo bench` finishes in a few minutes).
+pub fn config(samples: usize, seconds: u64) -> criterion::Criterion {
+    criterion::Criterion::default()
+        .sample_size(samples)
+        .warm_up_time(std::time::Duration::from_millis(500))
+        .measurement_time(std::time::Duration::from_secs(seconds))
+}
