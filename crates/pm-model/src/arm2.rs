@@ -4,7 +4,7 @@
 use nalgebra::{Matrix2, SVector, Vector2};
 
 use crate::error::check;
-use crate::linalg::{inverse2, solve2};
+use crate::linalg::{inverse2, solve2_inv_det};
 use crate::muscle::{AntagonisticPair, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
 use crate::plant::Plant;
 use crate::real::G_STANDARD;
@@ -79,7 +79,7 @@ impl<T: Real> RigidArm2<T> {
         let [l1, _] = self.length;
         let [lc1, lc2] = self.com;
         let [i1, i2] = self.inertia;
-        let c2 = theta2.cos();
+        let (_, c2) = theta2.sin_cos_fast();
         let d11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + T::lit(2.0) * l1 * lc2 * c2) + i1 + i2;
         let d12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
         let d22 = m2 * lc2 * lc2 + i2;
@@ -89,7 +89,7 @@ impl<T: Real> RigidArm2<T> {
     /// Coriolis/centrifugal matrix `C(θ, θ̇)` (3.4), (7.8), `h = −m2·l1·lc2·sin θ2`.
     #[inline]
     pub fn coriolis(&self, theta2: T, dtheta: &Vector2<T>) -> Matrix2<T> {
-        let h = -self.mass[1] * self.length[0] * self.com[1] * theta2.sin();
+        let h = -self.mass[1] * self.length[0] * self.com[1] * theta2.sin_cos_fast().0;
         Matrix2::new(h * dtheta[1], h * (dtheta[0] + dtheta[1]), -h * dtheta[0], T::zero())
     }
 
@@ -99,9 +99,10 @@ impl<T: Real> RigidArm2<T> {
         let [m1, m2] = self.mass;
         let [lc1, lc2] = self.com;
         let g = self.gravity;
-        let c12 = (theta[0] + theta[1]).cos();
-        let f2 = m2 * lc2 * g * c12;
-        Vector2::new((m1 * lc1 + m2 * self.length[0]) * g * theta[0].cos() + f2, f2)
+        let (s1, c1) = theta[0].sin_cos_fast();
+        let (s2, c2) = theta[1].sin_cos_fast();
+        let f2 = m2 * lc2 * g * (c1 * c2 - s1 * s2);
+        Vector2::new((m1 * lc1 + m2 * self.length[0]) * g * c1 + f2, f2)
     }
 
     /// `C(θ, θ̇)·θ̇ + f(θ)`: everything but inertia and the applied torque.
@@ -113,7 +114,40 @@ impl<T: Real> RigidArm2<T> {
     /// `θ̈ = D⁻¹(τ − C·θ̇ − f)`, the rigid arm alone (closed-form 2×2 solve).
     #[inline]
     pub fn forward_dynamics(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, torque: &Vector2<T>) -> Vector2<T> {
-        solve2(&self.mass_matrix(theta[1]), &(torque - self.bias_torque(theta, dtheta)))
+        let t = self.inertia_terms(theta, dtheta);
+        solve2_inv_det(&t.mass, T::one() / t.det, &(torque - t.bias))
+    }
+
+    /// `D(θ)`, `det D` and `C(θ, θ̇)·θ̇ + f(θ)` together, from one `sin_cos` of each joint
+    /// angle (`cos(θ1 + θ2) = c1·c2 − s1·s2`): what [`mass_matrix`](Self::mass_matrix) and
+    /// [`bias_torque`](Self::bias_torque) give, with two trigonometric calls instead of four.
+    ///
+    /// With `d12 = d22 + β·c2`, `d11 = A + 2β·c2` (`β = m2·l1·lc2`), the determinant is
+    /// `d22·(m1·lc1² + m2·l1² + I1) − (β·c2)²`: no cancellation, and a shorter dependency
+    /// chain than `d11·d22 − d12²`.
+    #[inline(always)]
+    pub fn inertia_terms(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> InertiaTerms<T> {
+        let [m1, m2] = self.mass;
+        let [l1, _] = self.length;
+        let [lc1, lc2] = self.com;
+        let [i1, i2] = self.inertia;
+        let (s1, c1) = theta[0].sin_cos_fast();
+        let (s2, c2) = theta[1].sin_cos_fast();
+        let beta = m2 * l1 * lc2;
+        let d22 = m2 * lc2 * lc2 + i2;
+        let proximal = m1 * lc1 * lc1 + m2 * l1 * l1 + i1;
+        let bc2 = beta * c2;
+        let d11 = proximal + d22 + T::lit(2.0) * bc2;
+        let d12 = d22 + bc2;
+        let det = d22 * proximal - bc2 * bc2;
+        let h = -beta * s2;
+        let g = self.gravity;
+        let f2 = m2 * lc2 * g * (c1 * c2 - s1 * s2);
+        let (w1, w2) = (dtheta[0], dtheta[1]);
+        // C·θ̇ of (3.4): (h·θ̇2·θ̇1 + h·(θ̇1 + θ̇2)·θ̇2, −h·θ̇1²).
+        let coriolis = Vector2::new(h * w2 * w1 + h * (w1 + w2) * w2, -h * w1 * w1);
+        let gravity = Vector2::new((m1 * lc1 + m2 * l1) * g * c1 + f2, f2);
+        InertiaTerms { mass: Matrix2::new(d11, d12, d12, d22), det, bias: coriolis + gravity }
     }
 
     /// `τ = D·θ̈ + C·θ̇ + f`.
@@ -135,6 +169,18 @@ impl<T: Real> RigidArm2<T> {
         let y2 = self.length[0] * theta[0].sin() + lc2 * (theta[0] + theta[1]).sin();
         (m1 * y1 + m2 * y2) * self.gravity
     }
+}
+
+/// The inertia matrix, its determinant and the bias torque at one state
+/// ([`RigidArm2::inertia_terms`]).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct InertiaTerms<T: Real> {
+    /// `D(θ)` (kg·m²).
+    pub mass: Matrix2<T>,
+    /// `det D(θ)`.
+    pub det: T,
+    /// `C(θ, θ̇)·θ̇ + f(θ)` (N·m).
+    pub bias: Vector2<T>,
 }
 
 /// Geometry of the four muscle groups (Table 2): pulley radii and pairs per joint.
@@ -369,11 +415,11 @@ impl<T: Real> Arm2<T> {
     /// unclamped pressures (the force is affine in pressure).
     #[inline]
     pub fn affine(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, status: &[Inflation; 4]) -> ArmAffine<T> {
-        let d = self.rigid.mass_matrix(theta[1]);
+        let InertiaTerms { mass: d, det, bias } = self.rigid.inertia_terms(theta, dtheta);
         let tau0 = self.muscle_torque(theta, dtheta, &self.nominal_pressures(), status);
-        let a = solve2(&d, &(tau0 - self.rigid.bias_torque(theta, dtheta)));
+        let dinv_det = T::one() / det;
+        let a = solve2_inv_det(&d, dinv_det, &(tau0 - bias));
         let t1 = self.torque_gain(theta, dtheta, status);
-        let dinv_det = T::one() / crate::linalg::det2(&d);
         // D⁻¹·diag(t1): columns of D⁻¹ scaled.
         let g = Matrix2::new(
             d[(1, 1)] * dinv_det * t1[0],

@@ -5,7 +5,6 @@
 use nalgebra::{Matrix2, Vector2};
 
 use crate::error::check;
-use crate::linalg::inverse2;
 use crate::path::{EndEffectorPath, PathSample};
 use crate::state::JointReference;
 use crate::{ModelError, Real};
@@ -23,6 +22,19 @@ impl<T: Real> Default for Planar2Link<T> {
     fn default() -> Self {
         Self { l1: T::lit(0.46), l2: T::lit(0.46) }
     }
+}
+
+/// What the inverse kinematics computes on the way to the angles.
+#[derive(Copy, Clone)]
+struct InverseSolution<T> {
+    theta: Vector2<T>,
+    /// `|p|²`.
+    r2: T,
+    c2: T,
+    s2: T,
+    /// `r²·sin θ1`, `r²·cos θ1`.
+    r2_s1: T,
+    r2_c1: T,
 }
 
 /// Relative determinant below which the Jacobian counts as singular (arm stretched
@@ -54,36 +66,50 @@ impl<T: Real> Planar2Link<T> {
         Vector2::new(self.l1 * theta[0].cos(), self.l1 * theta[0].sin())
     }
 
-    /// Joint angles reaching `p` (7.13) on the branch `θ2 ∈ [0, π]`, with `atan2`.
+    /// Joint angles reaching `p` (7.13) on the branch `θ2 ∈ [0, π]`, `θ1 ∈ (−π, π]`.
     /// Points outside the annulus `|l1 − l2| ≤ |p| ≤ l1 + l2` are an error.
     #[inline]
     pub fn inverse(&self, p: &Vector2<T>) -> Result<Vector2<T>, ModelError> {
+        Ok(self.solve(p)?.theta)
+    }
+
+    /// The inverse kinematics with the by-products that the Jacobian needs.
+    #[inline]
+    fn solve(&self, p: &Vector2<T>) -> Result<InverseSolution<T>, ModelError> {
         let (l1, l2) = (self.l1, self.l2);
-        let c2 = (p.norm_squared() - l1 * l1 - l2 * l2) / (T::lit(2.0) * l1 * l2);
+        let r2 = p.norm_squared();
+        // The reciprocal does not depend on p: off the dependency chain.
+        let c2 = (r2 - l1 * l1 - l2 * l2) * (T::one() / (T::lit(2.0) * l1 * l2));
         if !c2.is_finite() {
             return Err(ModelError::NonFinite("end-effector point"));
         }
         if c2 > T::one() || c2 < -T::one() {
             return Err(ModelError::Unreachable("end-effector point"));
         }
-        let th2 = c2.acos();
-        let th1 = p[1].atan2(p[0]) - (l2 * th2.sin()).atan2(l1 + l2 * c2);
-        Ok(Vector2::new(th1, th2))
+        // sin θ2 ≥ 0 on this branch; (1 − c2)(1 + c2) keeps its relative accuracy near
+        // c2 = ±1, where 1 − c2² would cancel.
+        let s2 = ((T::one() - c2) * (T::one() + c2)).sqrt();
+        // θ1 = atan2(p) − atan2(k), k = (l1 + l2·c2, l2·s2), as one atan2 of the angle
+        // difference: (r²·sin θ1, r²·cos θ1) = (p × k, p · k), since |k| = |p| = r.
+        let (k1, k2) = (l1 + l2 * c2, l2 * s2);
+        let (r2_s1, r2_c1) = (p[1] * k1 - p[0] * k2, p[0] * k1 + p[1] * k2);
+        let theta = Vector2::new(r2_s1.atan2_fast(r2_c1), s2.atan2_fast(c2));
+        Ok(InverseSolution { theta, r2, c2, s2, r2_s1, r2_c1 })
     }
 
     /// Jacobian `∂p/∂θ`.
     #[inline]
     pub fn jacobian(&self, theta: &Vector2<T>) -> Matrix2<T> {
-        let (s1, c1) = theta[0].sin_cos();
-        let (s12, c12) = (theta[0] + theta[1]).sin_cos();
+        let (s1, c1) = theta[0].sin_cos_fast();
+        let (s12, c12) = (theta[0] + theta[1]).sin_cos_fast();
         Matrix2::new(-self.l1 * s1 - self.l2 * s12, -self.l2 * s12, self.l1 * c1 + self.l2 * c12, self.l2 * c12)
     }
 
     /// Time derivative of the Jacobian along `θ̇`.
     #[inline]
     pub fn jacobian_dot(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> Matrix2<T> {
-        let (s1, c1) = theta[0].sin_cos();
-        let (s12, c12) = (theta[0] + theta[1]).sin_cos();
+        let (s1, c1) = theta[0].sin_cos_fast();
+        let (s12, c12) = (theta[0] + theta[1]).sin_cos_fast();
         let w1 = dtheta[0];
         let w12 = dtheta[0] + dtheta[1];
         Matrix2::new(
@@ -96,14 +122,35 @@ impl<T: Real> Planar2Link<T> {
 
     /// Joint reference `(θ*, θ̇*, θ̈*)` for one path sample. Errors for an unreachable
     /// point or a singular Jacobian (arm fully stretched or folded).
+    ///
+    /// `J`, `J⁻¹` and `J̇` come from the inverse solution without further trigonometry:
+    /// `(l1·c1 + l2·c12, l1·s1 + l2·s12) = p`, `det J = l1·l2·sin θ2`.
     #[inline]
     pub fn joint_reference(&self, s: &PathSample<T>) -> Result<JointReference<T, 2>, ModelError> {
-        let theta = self.inverse(&s.position)?;
-        let j = self.jacobian(&theta);
-        let jinv = inverse2(&j, T::lit(SINGULAR)).ok_or(ModelError::Singular("jacobian"))?;
+        let (l1, l2) = (self.l1, self.l2);
+        let p = s.position;
+        let ik = self.solve(&p)?;
+        // The test of linalg::inverse2, |det J| ≤ tol·|J₀|·|J₁| with |J₀| = r, |J₁| = l2,
+        // squared: l1²·s2² ≤ tol²·r².
+        let tol = T::lit(SINGULAR);
+        if !(l1 * l1 * ik.s2 * ik.s2 > tol * tol * ik.r2) {
+            return Err(ModelError::Singular("jacobian"));
+        }
+        let inv_r2 = T::one() / ik.r2;
+        let (s1, c1) = (ik.r2_s1 * inv_r2, ik.r2_c1 * inv_r2);
+        let (s12, c12) = (s1 * ik.c2 + c1 * ik.s2, c1 * ik.c2 - s1 * ik.s2);
+        let inv_det = T::one() / (l1 * l2 * ik.s2);
+        let jinv = Matrix2::new(l2 * c12, l2 * s12, -p[0], -p[1]) * inv_det;
         let dtheta = jinv * s.velocity;
-        let ddtheta = jinv * (s.acceleration - self.jacobian_dot(&theta, &dtheta) * dtheta);
-        let r = JointReference { position: theta, velocity: dtheta, acceleration: ddtheta };
+        let (w1, w12) = (dtheta[0], dtheta[0] + dtheta[1]);
+        let jd = Matrix2::new(
+            -l1 * c1 * w1 - l2 * c12 * w12,
+            -l2 * c12 * w12,
+            -l1 * s1 * w1 - l2 * s12 * w12,
+            -l2 * s12 * w12,
+        );
+        let ddtheta = jinv * (s.acceleration - jd * dtheta);
+        let r = JointReference { position: ik.theta, velocity: dtheta, acceleration: ddtheta };
         if r.is_finite() {
             Ok(r)
         } else {

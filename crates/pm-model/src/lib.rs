@@ -16,6 +16,7 @@ pub mod real;
 pub mod reference;
 pub mod rk4;
 pub mod state;
+pub mod trig;
 
 pub use arm2::{Arm2, ArmAffine, RestPose, RigidArm2};
 pub use error::ModelError;

@@ -23,6 +23,13 @@ pub fn inverse2<T: Real>(m: &Matrix2<T>, tolerance: T) -> Option<Matrix2<T>> {
     Some(Matrix2::new(m[(1, 1)] * inv, -m[(0, 1)] * inv, -m[(1, 0)] * inv, m[(0, 0)] * inv))
 }
 
+/// Solves `m·x = b` by Cramer's rule given `1/det m` (computed by the caller, who may know
+/// a better formula for it than `m00·m11 − m01·m10`).
+#[inline(always)]
+pub fn solve2_inv_det<T: Real>(m: &Matrix2<T>, inv_det: T, b: &Vector2<T>) -> Vector2<T> {
+    Vector2::new((m[(1, 1)] * b[0] - m[(0, 1)] * b[1]) * inv_det, (m[(0, 0)] * b[1] - m[(1, 0)] * b[0]) * inv_det)
+}
+
 /// Solves `m·x = b` by Cramer's rule; no check (the caller knows `m` is well posed,
 /// e.g. a positive-definite inertia matrix).
 #[inline]

@@ -152,29 +152,19 @@ impl<T: Real> OneJointLimb<T> {
     /// Contractions and their rates `(x_b, ẋ_b, x_t, ẋ_t)`.
     #[inline]
     pub fn contractions(&self, theta: T, theta_dot: T) -> (T, T, T, T) {
-        let a = self.geometry.bicep_arm;
-        let (s, c) = theta.sin_cos();
-        let xb = a * (T::one() - c);
-        let xt = a * (T::one() + c);
-        let xbd = a * s * theta_dot;
-        (xb, xbd, xt, -xbd)
+        self.contractions_at(theta.sin_cos_fast(), theta_dot)
     }
 
     /// Net muscle torque `φ_b·a·sin θ − φ_t·r` (N·m) at pressures `(P_b, P_t)`.
     #[inline]
     pub fn muscle_torque(&self, theta: T, theta_dot: T, pb: T, pt: T, status: &[Inflation; 2]) -> T {
-        let g = &self.geometry;
-        let (xb, xbd, xt, xtd) = self.contractions(theta, theta_dot);
-        let phi_b = self.bicep.force(pb, xb, xbd, status[0]);
-        let phi_t = self.tricep.force(pt, xt, xtd, status[1]);
-        phi_b * g.bicep_arm * theta.sin() - phi_t * g.tricep_arm
+        self.muscle_torque_at(theta.sin_cos_fast(), theta_dot, pb, pt, status)
     }
 
     /// Gravity torque `M·g·L·sin θ` (N·m).
     #[inline]
     pub fn gravity_torque(&self, theta: T) -> T {
-        let g = &self.geometry;
-        g.mass * g.gravity * g.load_arm * theta.sin()
+        self.gravity_torque_at(theta.sin_cos_fast())
     }
 
     /// `f` and `b` of (6.4)–(6.5) for the nominal model at `P0 ± Δp`, unclamped (with
@@ -183,13 +173,14 @@ impl<T: Real> OneJointLimb<T> {
     #[inline]
     pub fn affine(&self, theta: T, theta_dot: T, status: &[Inflation; 2]) -> LimbAffine<T> {
         let g = &self.geometry;
+        let sc = theta.sin_cos_fast();
         let p0b = self.pair.nominal_agonist;
         let p0t = self.pair.nominal_antagonist;
-        let f = (self.muscle_torque(theta, theta_dot, p0b, p0t, status) - self.gravity_torque(theta)) / self.inertia;
-        let (xb, xbd, xt, xtd) = self.contractions(theta, theta_dot);
+        let f = (self.muscle_torque_at(sc, theta_dot, p0b, p0t, status) - self.gravity_torque_at(sc)) / self.inertia;
+        let (xb, xbd, xt, xtd) = self.contractions_at(sc, theta_dot);
         let db = self.bicep.force_per_kpa(xb, xbd, status[0]);
         let dt = self.tricep.force_per_kpa(xt, xtd, status[1]);
-        let b = (db * g.bicep_arm * theta.sin() + dt * g.tricep_arm) / self.inertia;
+        let b = (db * g.bicep_arm * sc.0 + dt * g.tricep_arm) / self.inertia;
         LimbAffine { f, b }
     }
 
@@ -198,9 +189,38 @@ impl<T: Real> OneJointLimb<T> {
     #[inline]
     pub fn joint_acceleration(&self, theta: T, theta_dot: T, pb: T, pt: T, status: &[Inflation; 2]) -> T {
         let u = &self.uncertainty;
-        let t0 = self.muscle_torque(theta, theta_dot, self.pair.nominal_agonist, self.pair.nominal_antagonist, status);
-        let t = self.muscle_torque(theta, theta_dot, pb, pt, status);
-        ((T::one() + u.delta_f) * (t0 - self.gravity_torque(theta)) + (T::one() + u.delta_b) * (t - t0)) / self.inertia
+        let sc = theta.sin_cos_fast();
+        let (p0b, p0t) = (self.pair.nominal_agonist, self.pair.nominal_antagonist);
+        let t0 = self.muscle_torque_at(sc, theta_dot, p0b, p0t, status);
+        let t = self.muscle_torque_at(sc, theta_dot, pb, pt, status);
+        ((T::one() + u.delta_f) * (t0 - self.gravity_torque_at(sc)) + (T::one() + u.delta_b) * (t - t0)) / self.inertia
+    }
+
+    // The `_at` forms take `(sin θ, cos θ)`, computed once per evaluation: the compiler
+    // does not merge repeated inlined trigonometry (each copy has its own range branch).
+
+    #[inline]
+    fn contractions_at(&self, (s, c): (T, T), theta_dot: T) -> (T, T, T, T) {
+        let a = self.geometry.bicep_arm;
+        let xb = a * (T::one() - c);
+        let xt = a * (T::one() + c);
+        let xbd = a * s * theta_dot;
+        (xb, xbd, xt, -xbd)
+    }
+
+    #[inline]
+    fn muscle_torque_at(&self, sc: (T, T), theta_dot: T, pb: T, pt: T, status: &[Inflation; 2]) -> T {
+        let g = &self.geometry;
+        let (xb, xbd, xt, xtd) = self.contractions_at(sc, theta_dot);
+        let phi_b = self.bicep.force(pb, xb, xbd, status[0]);
+        let phi_t = self.tricep.force(pt, xt, xtd, status[1]);
+        phi_b * g.bicep_arm * sc.0 - phi_t * g.tricep_arm
+    }
+
+    #[inline]
+    fn gravity_torque_at(&self, (s, _): (T, T)) -> T {
+        let g = &self.geometry;
+        g.mass * g.gravity * g.load_arm * s
     }
 }
 

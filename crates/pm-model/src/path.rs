@@ -108,7 +108,7 @@ impl<T: Real> EndEffectorPath<T> for SinusoidalPath<T> {
         let mut v = Vector2::zeros();
         let mut a = Vector2::zeros();
         for i in 0..2 {
-            let (s, c) = (w * t + self.phase[i]).sin_cos();
+            let (s, c) = (w * t + self.phase[i]).sin_cos_fast();
             let amp = self.amplitude[i];
             p[i] = self.center[i] + amp * s + self.drift[i] * t;
             v[i] = amp * w * c + self.drift[i];

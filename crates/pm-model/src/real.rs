@@ -31,9 +31,39 @@ pub trait Real: RealField + Copy {
     fn infinity() -> Self {
         Self::one() / Self::zero()
     }
+
+    /// `(sin x, cos x)`, short and low-latency for joint angles and path phases
+    /// ([`crate::trig`]); correct, but slower, for any other argument.
+    fn sin_cos_fast(self) -> (Self, Self);
+
+    /// `atan2(self, x)`, short and low-latency for moderate magnitudes ([`crate::trig`]);
+    /// correct, but slower, for any other argument.
+    fn atan2_fast(self, x: Self) -> Self;
 }
 
-impl<T: RealField + Copy> Real for T {}
+impl Real for f64 {
+    #[inline(always)]
+    fn sin_cos_fast(self) -> (Self, Self) {
+        crate::trig::sin_cos_f64(self)
+    }
+
+    #[inline(always)]
+    fn atan2_fast(self, x: Self) -> Self {
+        crate::trig::atan2_f64(self, x)
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn sin_cos_fast(self) -> (Self, Self) {
+        crate::trig::sin_cos_f32(self)
+    }
+
+    #[inline(always)]
+    fn atan2_fast(self, x: Self) -> Self {
+        crate::trig::atan2_f32(self, x)
+    }
+}
 
 /// Standard gravity used throughout (m/s²), spec section 0.
 pub const G_STANDARD: f64 = 9.81;

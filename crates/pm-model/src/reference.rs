@@ -54,7 +54,7 @@ impl<T: Real> ReferenceSource<T, 1> for SumOfSines {
         let amp = T::lit(self.amplitude);
         for f in self.frequencies {
             let w = T::lit(2.0 * PI * f);
-            let (s, c) = (w * t).sin_cos();
+            let (s, c) = (w * t).sin_cos_fast();
             p += amp * s;
             v += amp * w * c;
             a -= amp * w * w * s;
@@ -85,7 +85,7 @@ impl<T: Real> ReferenceSource<T, 1> for PseudoSquare {
     #[inline]
     fn reference(&self, t: T) -> Result<JointReference<T, 1>, ModelError> {
         let w = T::lit(2.0 * PI * self.frequency);
-        let (s, c) = (w * (t - T::lit(self.delay))).sin_cos();
+        let (s, c) = (w * (t - T::lit(self.delay))).sin_cos_fast();
         let quarter = T::lit(0.25);
         let (p, v, a) = if s >= quarter {
             (T::lit(3.0 * FRAC_PI_4), T::zero(), T::zero())
