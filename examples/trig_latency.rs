@@ -65,10 +65,7 @@ fn row<T: Real>(name: &str) {
     let lat = (median_ns(|| sin_cos_chain::<T>(false)), median_ns(|| sin_cos_chain::<T>(true)));
     let thr = (median_ns(|| sin_cos_throughput::<T>(false)), median_ns(|| sin_cos_throughput::<T>(true)));
     let at = (median_ns(|| atan2_chain::<T>(false)), median_ns(|| atan2_chain::<T>(true)));
-    println!(
-        "{name:<5} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2}",
-        lat.0, lat.1, thr.0, thr.1, at.0, at.1
-    );
+    println!("{name:<5} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2} {:>10.2}", lat.0, lat.1, thr.0, thr.1, at.0, at.1);
 }
 
 fn main() {

@@ -53,7 +53,8 @@ impl<T: Real, const N: usize, const M: usize> CommandMemory<T, N, M> {
 
     /// Finishes a step: replaces a non-finite command by the held one (flagging it),
     /// allocates and clamps, updates the inflation statuses and the memory.
-    #[inline]
+    // Always inlined: otherwise the ~150-byte output is copied into and out of the call.
+    #[inline(always)]
     pub fn commit<A: Allocator<T, N, M>>(
         &mut self,
         allocator: &A,

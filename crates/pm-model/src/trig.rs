@@ -9,12 +9,17 @@
 //! fast range, and non-finite ones, go to the full-range functions, so every input gets the
 //! correct answer; only the speed depends on the range.
 //!
-//! Kernels: the fdlibm (Sun, 1993) minimax polynomials for `sin`, `cos` on `[−π/4, π/4]`
-//! and `atan` on `[−7/16, 7/16]` in `f64`; the Cephes (Moshier) single-precision ones in
-//! `f32`. Measured accuracy (tests below, dense sweeps against the full-range functions):
-//! `f64` `≤ 2.3e-16` absolute for `sin`/`cos` (`|x| ≤ 2·10⁴`), relative `≤ 4ε` near the zeros
-//! `kπ`, `≤ 4.5e-16` for `atan2`; `f32` `≤ 8e-8` for `sin`/`cos` (`|x| ≤ 4096`), `≤ 2.6e-7`
-//! for `atan2` (about one ulp of π).
+//! Three paths for `sin_cos`, by `|x|`: up to 3π/2 (joint angles) one fold by ±π and
+//! polynomials on `[−π/2, π/2]` fitted for this module (no rounding to a quadrant: the
+//! shortest chain); up to `SIN_COS_RANGE_*` (path phases) a Cody–Waite reduction by π/2 and
+//! the fdlibm (Sun, 1993) / Cephes (Moshier) kernels on `[−π/4, π/4]`; beyond, and for
+//! non-finite input, the full-range function. `atan2` uses the fdlibm `atan` polynomial on
+//! `[−7/16, 7/16]` (`f64`) and the Cephes `atanf` one (`f32`).
+//!
+//! Measured accuracy (tests below, dense sweeps against the full-range functions): `f64`
+//! `≤ 3.4e-16` absolute for `sin`/`cos` (`|x| ≤ 2·10⁴`), relative `≤ 4ε` near the zeros `kπ`,
+//! `≤ 4.5e-16` for `atan2`; `f32` `≤ 1.4e-7` for `sin`/`cos` (`|x| ≤ 4096`), `≤ 2.6e-7` for
+//! `atan2` (about one ulp of π).
 
 use nalgebra::{ComplexField, RealField};
 
@@ -64,9 +69,64 @@ fn kernel_cos_f64(z: f64) -> f64 {
     one_minus + (((1.0 - one_minus) - hz) + z * r)
 }
 
-/// `(sin x, cos x)` in `f64`; the fast path for `|x| ≤ SIN_COS_RANGE_F64`.
+/// Largest `|x|` of the direct path: one fold `x ↦ ±π − x` brings it into `[−π/2, π/2]`.
+pub const SIN_COS_DIRECT_RANGE: f64 = 3.0 * core::f64::consts::FRAC_PI_2;
+
+/// `(sin x, cos x)` for `|x| ≤ 3π/2` (joint angles): no rounding to a quadrant, one fold by
+/// `±π` and minimax polynomials on `[−π/2, π/2]` (fitted for this module with mpmath,
+/// degree 17 and 18, fit error 1.3e-18 and 1e-19), evaluated in Estrin form: the shortest
+/// dependency chain of the paths here. The error is absolute (≤ 3.4e-16, 1.5 ulp of 1):
+/// near the zeros of `cos` at ±π/2 it is not relative to the value.
+#[inline(always)]
+fn sin_cos_direct_f64(x: f64) -> (f64, f64) {
+    const P: [f64; 8] = [
+        -0.166_666_666_666_666_66,
+        0.008_333_333_333_333_316,
+        -0.000_198_412_698_412_549_74,
+        2.755_731_921_916_323_4e-6,
+        -2.505_210_761_699_618_2e-8,
+        1.605_897_731_246_408_7e-10,
+        -7.643_970_296_798_572e-13,
+        2.731_444_766_986_399_5e-15,
+    ];
+    const Q: [f64; 8] = [
+        0.041_666_666_666_666_664,
+        -0.001_388_888_888_888_888,
+        2.480_158_730_157_985e-5,
+        -2.755_731_922_156_956_3e-7,
+        2.087_675_660_287_546_3e-9,
+        -1.147_071_227_274_946_6e-11,
+        4.777_877_925_245_845_3e-14,
+        -1.521_863_836_924_357_3e-16,
+    ];
+    let folded = x.abs() > core::f64::consts::FRAC_PI_2;
+    // π − |x| is exact for |x| ∈ [π/2, 2π] (Sterbenz); PI_LO restores the rest of π.
+    let r = if folded {
+        // The sign of x applied to π − |x| (which may be negative).
+        f64::from_bits(((PI_HI - x.abs()) + PI_LO).to_bits() ^ (x.to_bits() & (1 << 63)))
+    } else {
+        x
+    };
+    let z = r * r;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let p = (P[0] + P[1] * z) + z2 * (P[2] + P[3] * z) + z4 * ((P[4] + P[5] * z) + z2 * (P[6] + P[7] * z));
+    let q = (Q[0] + Q[1] * z) + z2 * (Q[2] + Q[3] * z) + z4 * ((Q[4] + Q[5] * z) + z2 * (Q[6] + Q[7] * z));
+    let s = r + (r * z) * p;
+    // 1 − z/2 + z²·q with the rounding error of 1 − z/2 recovered (as fdlibm's cos).
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    let c = one_minus + (((1.0 - one_minus) - hz) + z2 * q);
+    (s, if folded { -c } else { c })
+}
+
+/// `(sin x, cos x)` in `f64`: the direct path for `|x| ≤ 3π/2`, one Cody–Waite reduction
+/// for `|x| ≤ SIN_COS_RANGE_F64`, the full-range function beyond.
 #[inline]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
+    if x.abs() <= SIN_COS_DIRECT_RANGE {
+        return sin_cos_direct_f64(x);
+    }
     if !(x.abs() <= SIN_COS_RANGE_F64) {
         return ComplexField::sin_cos(x);
     }
@@ -95,10 +155,39 @@ const PIO2_2_F32: f32 = 4.837_512_969_970_703_125e-4;
 const PIO2_3_F32: f32 = 7.549_789_954_891_882e-8;
 const ROUND_F32: f32 = 12_582_912.0;
 
-/// `(sin x, cos x)` in `f32` (no `f64` arithmetic: single-precision FPUs); the fast path
-/// for `|x| ≤ SIN_COS_RANGE_F32`.
+/// The `f32` direct path for `|x| ≤ 3π/2`, as [`sin_cos_direct_f64`] with degree 9 and 10
+/// (fit error 2.7e-8 and 3.6e-9).
+#[inline(always)]
+fn sin_cos_direct_f32(x: f32) -> (f32, f32) {
+    const P: [f32; 4] = [-0.166_666_66, 0.008_333_242, -0.000_198_227_4, 2.634_756_4e-6];
+    const Q: [f32; 4] = [0.041_666_668, -0.001_388_881_2, 2.478_608_3e-5, -2.654_606_7e-7];
+    const PI_LO_F32: f32 = -8.742_278e-8;
+    let folded = x.abs() > core::f32::consts::FRAC_PI_2;
+    let r = if folded {
+        f32::from_bits(((core::f32::consts::PI - x.abs()) + PI_LO_F32).to_bits() ^ (x.to_bits() & (1 << 31)))
+    } else {
+        x
+    };
+    let z = r * r;
+    let z2 = z * z;
+    let p = (P[0] + P[1] * z) + z2 * (P[2] + P[3] * z);
+    let q = (Q[0] + Q[1] * z) + z2 * (Q[2] + Q[3] * z);
+    let s = r + (r * z) * p;
+    // 1 − z/2 + z²·q with the rounding error of 1 − z/2 recovered (as fdlibm's cos).
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    let c = one_minus + (((1.0 - one_minus) - hz) + z2 * q);
+    (s, if folded { -c } else { c })
+}
+
+/// `(sin x, cos x)` in `f32` (no `f64` arithmetic: single-precision FPUs): the direct path
+/// for `|x| ≤ 3π/2`, a Cody–Waite reduction for `|x| ≤ SIN_COS_RANGE_F32`, the full-range
+/// function beyond.
 #[inline]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
+    if x.abs() <= SIN_COS_DIRECT_RANGE as f32 {
+        return sin_cos_direct_f32(x);
+    }
     if !(x.abs() <= SIN_COS_RANGE_F32) {
         return ComplexField::sin_cos(x);
     }
@@ -223,7 +312,8 @@ mod tests {
             let (sr, cr) = ComplexField::sin_cos(x);
             worst = worst.max((s - sr).abs()).max((c - cr).abs());
         }
-        assert!(worst <= 2.3e-16, "worst {worst:e}");
+        // 1.5 ulp of 1: the direct path's sin polynomial near ±π/2 cancels r − r³/6 + …
+        assert!(worst <= 3.4e-16, "worst {worst:e}");
         // Outside the fast range and non-finite: the full-range result exactly.
         for x in [1e6, -3e7, 1e300, f64::INFINITY, f64::NAN] {
             let (s, c) = sin_cos_f64(x);
@@ -254,8 +344,8 @@ mod tests {
             let (sr, cr) = ComplexField::sin_cos(f64::from(xf));
             worst = worst.max((f64::from(s) - sr).abs()).max((f64::from(c) - cr).abs());
         }
-        // About 1.3 ulp of values in [0.5, 1) (the full-range sinf/cosf: 3.3e-8).
-        assert!(worst <= 8e-8, "worst {worst:e}");
+        // 1.2 ulp of 1 (the full-range sinf/cosf: 3.3e-8).
+        assert!(worst <= 1.4e-7, "worst {worst:e}");
     }
 
     #[test]
