@@ -3,13 +3,9 @@
 
 use nalgebra::{Matrix2, Vector2};
 use pm_model::arm2::{Arm2, ArmAffine};
-use pm_model::linalg::inverse2;
 use pm_model::{AntagonisticPair, Inflation, JointReference, JointState, ModelError, Real};
 
 use crate::params::{each2, nonneg, positive};
-
-/// Relative determinant below which `Ĝ` counts as singular.
-pub(crate) const G_SINGULAR: f64 = 1e-9;
 
 /// How the switching gains `k_i` are chosen.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -105,7 +101,7 @@ impl<T: Real> ArmModel<T> {
     #[inline]
     pub(crate) fn estimate(&self, x: &JointState<T, 2>, status: &[Inflation; 4]) -> (ArmAffine<T>, Option<Matrix2<T>>) {
         let af = self.arm.affine(&x.position, &x.velocity, status);
-        let inv = inverse2(&af.g, T::lit(G_SINGULAR));
+        let inv = af.g_inverse();
         (af, inv)
     }
 }

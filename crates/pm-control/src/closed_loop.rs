@@ -126,6 +126,8 @@ where
         for i in 0..M {
             status[i] = status[i].after(prev[i], p[i]);
         }
+        // Borrowed unless heat drift changes the muscles: the plant is not copied each period.
+        let heated;
         let (stepped, heat_scale) = match heat {
             Some(h) => {
                 let scale = h.update(&mut heat_state, &prev, &p);
@@ -133,9 +135,10 @@ where
                 for i in 0..M {
                     m[i] = m[i].scaled(scale[i]);
                 }
-                (plant.with_muscles(m), scale)
+                heated = plant.with_muscles(m);
+                (&heated, scale)
             }
-            None => (*plant, [T::one(); M]),
+            None => (plant, [T::one(); M]),
         };
         previous = Some(p);
         let n = perturbation.sample();

@@ -5,8 +5,8 @@ use nalgebra::{Matrix2, SVector, Vector2};
 
 use crate::error::check;
 use crate::linalg::{inverse2, solve2_inv_det};
-use crate::muscle::{AntagonisticPair, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
-use crate::plant::Plant;
+use crate::muscle::{AntagonisticPair, ForceLaw, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
+use crate::plant::{advance_with, Plant};
 use crate::real::G_STANDARD;
 use crate::state::{JointLimits, JointState};
 use crate::{ModelError, Real};
@@ -217,6 +217,24 @@ pub struct ArmAffine<T: Real> {
     pub a: Vector2<T>,
     /// Input matrix `G = D⁻¹·diag(τ1s, τ1e)` (rad/s² per kPa).
     pub g: Matrix2<T>,
+    /// The inertia matrix `D(θ)` of the same state.
+    pub mass: Matrix2<T>,
+    /// The torque gains `(τ1s, τ1e) = ∂τ/∂ΔP` (N·m per kPa).
+    pub torque_gain: Vector2<T>,
+}
+
+impl<T: Real> ArmAffine<T> {
+    /// `G⁻¹ = diag(τ1s, τ1e)⁻¹·D` in closed form (`D` is positive definite, so `G` is
+    /// singular only when a torque gain vanishes); `None` if a torque gain is zero or the
+    /// result is not finite.
+    #[inline]
+    pub fn g_inverse(&self) -> Option<Matrix2<T>> {
+        let t = self.torque_gain;
+        let (inv_s, inv_e) = (T::one() / t[0], T::one() / t[1]);
+        let d = &self.mass;
+        let inv = Matrix2::new(d[(0, 0)] * inv_s, d[(0, 1)] * inv_s, d[(1, 0)] * inv_e, d[(1, 1)] * inv_e);
+        (t[0] != T::zero() && t[1] != T::zero() && inv.iter().all(|v| v.is_finite())).then_some(inv)
+    }
 }
 
 /// All four muscle groups' pressures after allocation, with which ones clipped.
@@ -367,8 +385,20 @@ impl<T: Real> Arm2<T> {
         pressures: &[T; 4],
         status: &[Inflation; 4],
     ) -> Vector2<T> {
+        self.muscle_torque_of(theta, dtheta, &self.force_laws(pressures, status))
+    }
+
+    /// Each muscle group's force law at its pressure and status.
+    #[inline]
+    pub fn force_laws(&self, pressures: &[T; 4], status: &[Inflation; 4]) -> [ForceLaw<T>; 4] {
+        core::array::from_fn(|i| self.muscles[i].at_pressure(pressures[i], status[i]))
+    }
+
+    /// [`muscle_torque`](Self::muscle_torque) for force laws already at their pressures.
+    #[inline(always)]
+    pub fn muscle_torque_of(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, laws: &[ForceLaw<T>; 4]) -> Vector2<T> {
         let x = self.contractions(theta, dtheta);
-        let phi = |i: usize| self.muscles[i].force(pressures[i], x[i].0, x[i].1, status[i]);
+        let phi = |i: usize| laws[i].force(x[i].0, x[i].1);
         let g = &self.geometry;
         Vector2::new(
             g.shoulder_pairs * g.shoulder_radius * (phi(SHOULDER_TRICEP) - phi(SHOULDER_BICEP)),
@@ -427,7 +457,7 @@ impl<T: Real> Arm2<T> {
             -d[(1, 0)] * dinv_det * t1[0],
             d[(0, 0)] * dinv_det * t1[1],
         );
-        ArmAffine { a, g }
+        ArmAffine { a, g, mass: d, torque_gain: t1 }
     }
 
     /// `θ̈` for a differential-pressure command `ΔP`, allocated and clamped, plus `N` (8.1).
@@ -556,6 +586,25 @@ impl<T: Real> Plant<T, 2, 4> for Arm2<T> {
         perturbation: &SVector<T, 2>,
     ) -> SVector<T, 2> {
         self.joint_acceleration(&x.position, &x.velocity, pressures, status) + perturbation
+    }
+
+    /// A control period, with the four force laws evaluated once at the held pressures
+    /// instead of in every RK4 stage (the same arithmetic, fewer instructions).
+    #[inline]
+    fn advance(
+        &self,
+        x: &mut JointState<T, 2>,
+        pressures: &[T; 4],
+        status: &[Inflation; 4],
+        perturbation: &SVector<T, 2>,
+        dt: T,
+        substeps: u32,
+    ) -> [bool; 2] {
+        let laws = self.force_laws(pressures, status);
+        advance_with(x, &self.limits, dt, substeps, |s| {
+            let torque = self.muscle_torque_of(&s.position, &s.velocity, &laws);
+            self.rigid.forward_dynamics(&s.position, &s.velocity, &torque) + perturbation
+        })
     }
 
     fn joint_limits(&self) -> &JointLimits<T, 2> {

@@ -22,7 +22,7 @@ pub use arm2::{Arm2, ArmAffine, RestPose, RigidArm2};
 pub use error::ModelError;
 pub use hanging_mass::HangingMass;
 pub use kinematics::Planar2Link;
-pub use muscle::{AntagonisticPair, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
+pub use muscle::{AntagonisticPair, ForceLaw, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
 pub use nalgebra;
 pub use one_joint::OneJointLimb;
 pub use path::{EndEffectorPath, PathSample, SinusoidalPath};

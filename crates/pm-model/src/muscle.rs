@@ -151,8 +151,19 @@ impl<T: Real> MuscleCoefficients<T> {
     /// (m, positive as the muscle shortens) and contraction rate `ẋ` (m/s).
     #[inline]
     pub fn force(&self, pressure: T, x: T, x_dot: T, status: Inflation) -> T {
+        self.at_pressure(pressure, status).force(x, x_dot)
+    }
+
+    /// `F(P)`, `K(P)`, `B(P)` at one pressure and status: what stays fixed while the
+    /// pressure is held (every RK4 stage of a control period).
+    #[inline]
+    pub fn at_pressure(&self, pressure: T, status: Inflation) -> ForceLaw<T> {
         let (b0, b1) = self.damping(status);
-        (self.f0 + self.f1 * pressure) - (self.k0 + self.k1 * pressure) * x - (b0 + b1 * pressure) * x_dot
+        ForceLaw {
+            force: self.f0 + self.f1 * pressure,
+            stiffness: self.k0 + self.k1 * pressure,
+            damping: b0 + b1 * pressure,
+        }
     }
 
     /// `∂φ/∂P = F1 − K1·x − B1·ẋ`: the force gained per kPa (exact, φ is affine in P).
@@ -160,6 +171,25 @@ impl<T: Real> MuscleCoefficients<T> {
     pub fn force_per_kpa(&self, x: T, x_dot: T, status: Inflation) -> T {
         let (_, b1) = self.damping(status);
         self.f1 - self.k1 * x - b1 * x_dot
+    }
+}
+
+/// A muscle at a held pressure: `φ(x, ẋ) = F − K·x − B·ẋ` (5.1).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ForceLaw<T> {
+    /// `F(P) = F0 + F1·P` (N).
+    pub force: T,
+    /// `K(P) = K0 + K1·P` (N/m).
+    pub stiffness: T,
+    /// `B(P) = B0 + B1·P` of the status (N·s/m).
+    pub damping: T,
+}
+
+impl<T: Real> ForceLaw<T> {
+    /// The force at contraction `x` (m) and rate `ẋ` (m/s).
+    #[inline(always)]
+    pub fn force(&self, x: T, x_dot: T) -> T {
+        self.force - self.stiffness * x - self.damping * x_dot
     }
 }
 

@@ -48,15 +48,28 @@ pub trait Plant<T: Real, const N: usize, const M: usize> {
         dt: T,
         substeps: u32,
     ) -> [bool; N] {
-        let n = substeps.max(1);
-        let h = dt / T::lit(f64::from(n));
-        let mut hit = [false; N];
-        for _ in 0..n {
-            *x = rk4_step(x, h, |s| self.acceleration(s, pressures, status, perturbation));
-            hit = self.joint_limits().apply(x);
-        }
-        hit
+        advance_with(x, self.joint_limits(), dt, substeps, |s| self.acceleration(s, pressures, status, perturbation))
     }
+}
+
+/// `substeps` RK4 steps of `dt / substeps` for `θ̈ = accel(x)`, then the end stops: the body
+/// of [`Plant::advance`], for plants that specialise it. Returns the joints on a stop.
+#[inline(always)]
+pub fn advance_with<T: Real, const N: usize>(
+    x: &mut JointState<T, N>,
+    limits: &JointLimits<T, N>,
+    dt: T,
+    substeps: u32,
+    mut accel: impl FnMut(&JointState<T, N>) -> SVector<T, N>,
+) -> [bool; N] {
+    let n = substeps.max(1);
+    let h = dt / T::lit(f64::from(n));
+    let mut hit = [false; N];
+    for _ in 0..n {
+        *x = rk4_step(x, h, &mut accel);
+        hit = limits.apply(x);
+    }
+    hit
 }
 
 /// Updates each muscle's inflation status from its previous and new applied pressure.
