@@ -98,7 +98,9 @@ impl<T: Real> ArmModel<T> {
     }
 
     /// `â`, `Ĝ` and `Ĝ⁻¹` at the measured state, or `None` if `Ĝ` is singular.
-    #[inline]
+    // Always inlined, with Arm2::affine: returned through memory, the estimate was read
+    // back with loads that straddle its stores (a store-forwarding stall, ~12 % of the step).
+    #[inline(always)]
     pub(crate) fn estimate(&self, x: &JointState<T, 2>, status: &[Inflation; 4]) -> (ArmAffine<T>, Option<Matrix2<T>>) {
         let af = self.arm.affine(&x.position, &x.velocity, status);
         let inv = af.g_inverse();

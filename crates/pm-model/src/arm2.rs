@@ -443,7 +443,7 @@ impl<T: Real> Arm2<T> {
 
     /// The control-affine form `θ̈ = a + G·ΔP` (7.11) at the given statuses, exact for
     /// unclamped pressures (the force is affine in pressure).
-    #[inline]
+    #[inline(always)]
     pub fn affine(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, status: &[Inflation; 4]) -> ArmAffine<T> {
         let InertiaTerms { mass: d, det, bias } = self.rigid.inertia_terms(theta, dtheta);
         let tau0 = self.muscle_torque(theta, dtheta, &self.nominal_pressures(), status);

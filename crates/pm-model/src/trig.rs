@@ -121,12 +121,19 @@ fn sin_cos_direct_f64(x: f64) -> (f64, f64) {
 }
 
 /// `(sin x, cos x)` in `f64`: the direct path for `|x| ≤ 3π/2`, one Cody–Waite reduction
-/// for `|x| ≤ SIN_COS_RANGE_F64`, the full-range function beyond.
-#[inline]
+/// for `|x| ≤ SIN_COS_RANGE_F64`, the full-range function beyond. The direct path is
+/// inlined at every call; the others are one call away.
+#[inline(always)]
 pub fn sin_cos_f64(x: f64) -> (f64, f64) {
     if x.abs() <= SIN_COS_DIRECT_RANGE {
-        return sin_cos_direct_f64(x);
+        sin_cos_direct_f64(x)
+    } else {
+        sin_cos_reduced_f64(x)
     }
+}
+
+#[inline(never)]
+fn sin_cos_reduced_f64(x: f64) -> (f64, f64) {
     if !(x.abs() <= SIN_COS_RANGE_F64) {
         return ComplexField::sin_cos(x);
     }
@@ -183,11 +190,17 @@ fn sin_cos_direct_f32(x: f32) -> (f32, f32) {
 /// `(sin x, cos x)` in `f32` (no `f64` arithmetic: single-precision FPUs): the direct path
 /// for `|x| ≤ 3π/2`, a Cody–Waite reduction for `|x| ≤ SIN_COS_RANGE_F32`, the full-range
 /// function beyond.
-#[inline]
+#[inline(always)]
 pub fn sin_cos_f32(x: f32) -> (f32, f32) {
     if x.abs() <= SIN_COS_DIRECT_RANGE as f32 {
-        return sin_cos_direct_f32(x);
+        sin_cos_direct_f32(x)
+    } else {
+        sin_cos_reduced_f32(x)
     }
+}
+
+#[inline(never)]
+fn sin_cos_reduced_f32(x: f32) -> (f32, f32) {
     if !(x.abs() <= SIN_COS_RANGE_F32) {
         return ComplexField::sin_cos(x);
     }
