@@ -1,8 +1,8 @@
 //! What the two-joint controllers share: the nominal arm model (`â`, `Ĝ`), the tracking
 //! errors, and the robust gains of (7.22) / (8.22).
 
-use nalgebra::{Matrix2, Vector2};
-use pm_model::arm2::{Arm2, ArmAffine};
+use nalgebra::Vector2;
+use pm_model::arm2::{AffineInverse, Arm2, ArmAffine};
 use pm_model::{AntagonisticPair, Inflation, JointReference, JointState, ModelError, Real};
 
 use crate::params::{each2, nonneg, positive};
@@ -61,15 +61,19 @@ impl<T: Real> Gains<T> {
         })
     }
 
-    /// `k` for the equivalent-control acceleration `v = θ̈* − λ·ė (− λ2·e) − â`.
+    /// `k` for the equivalent-control acceleration `v = θ̈* − λ·ė (− λ2·e) − â`, which is
+    /// evaluated only by the robust law (the constant one does not need `â`).
     #[inline]
-    pub(crate) fn gains(&self, v: &Vector2<T>) -> Vector2<T> {
+    pub(crate) fn gains(&self, v: impl FnOnce() -> Vector2<T>) -> Vector2<T> {
         match self {
             Self::Constant(k) => *k,
-            Self::Robust { numerator, delta, inv_one_minus_delta } => Vector2::new(
-                (numerator[0] + delta[0] * v[0].abs()) * inv_one_minus_delta[0],
-                (numerator[1] + delta[1] * v[1].abs()) * inv_one_minus_delta[1],
-            ),
+            Self::Robust { numerator, delta, inv_one_minus_delta } => {
+                let v = v();
+                Vector2::new(
+                    (numerator[0] + delta[0] * v[0].abs()) * inv_one_minus_delta[0],
+                    (numerator[1] + delta[1] * v[1].abs()) * inv_one_minus_delta[1],
+                )
+            }
         }
     }
 }
@@ -97,13 +101,18 @@ impl<T: Real> ArmModel<T> {
         self.arm.nominal_pressures()
     }
 
-    /// `â`, `Ĝ` and `Ĝ⁻¹` at the measured state, or `None` if `Ĝ` is singular.
+    /// `â`, `Ĝ` and the inverse map (`Ĝ⁻¹`, `Ĝ⁻¹·â`) at the measured state, or `None` if
+    /// `Ĝ` is singular.
     // Always inlined, with Arm2::affine: returned through memory, the estimate was read
     // back with loads that straddle its stores (a store-forwarding stall, ~12 % of the step).
     #[inline(always)]
-    pub(crate) fn estimate(&self, x: &JointState<T, 2>, status: &[Inflation; 4]) -> (ArmAffine<T>, Option<Matrix2<T>>) {
+    pub(crate) fn estimate(
+        &self,
+        x: &JointState<T, 2>,
+        status: &[Inflation; 4],
+    ) -> (ArmAffine<T>, Option<AffineInverse<T>>) {
         let af = self.arm.affine(&x.position, &x.velocity, status);
-        let inv = af.g_inverse();
+        let inv = af.inverse();
         (af, inv)
     }
 }

@@ -157,14 +157,15 @@ impl<T: Real> Controller<T, 2, 4> for IntegralSmc<T> {
         }
         st.last_error = e;
         let s = ed + self.lambda1.component_mul(&e) + self.lambda2.component_mul(&st.integral) - st.offset;
-        let (est, g_inv) = self.model.estimate(x, &st.memory.status);
-        let Some(g_inv) = g_inv else {
+        let (est, inv) = self.model.estimate(x, &st.memory.status);
+        let Some(inv) = inv else {
             return st.memory.hold(&self.model.pairs, Faults::GAIN_FLOOR);
         };
-        let v = r.acceleration - self.lambda1.component_mul(&ed) - self.lambda2.component_mul(&e) - est.a;
-        let k = self.gains.gains(&v);
-        let u_eq = g_inv * v;
-        let u_sw = -(g_inv * Vector2::new(k[0] * sgn(s[0]), k[1] * sgn(s[1])));
+        // U_EQ = Ĝ⁻¹·(θ̈* − λ1·ė − λ2·e − â) = Ĝ⁻¹·(θ̈* − λ1·ė − λ2·e) − Ĝ⁻¹·â.
+        let w = r.acceleration - self.lambda1.component_mul(&ed) - self.lambda2.component_mul(&e);
+        let k = self.gains.gains(|| w - est.a);
+        let u_eq = inv.g_inv * w - inv.offset;
+        let u_sw = -(inv.g_inv * Vector2::new(k[0] * sgn(s[0]), k[1] * sgn(s[1])));
         st.switching += self.filter_alpha.component_mul(&(u_sw - st.switching));
         if !st.switching.iter().all(|u| u.is_finite()) {
             st.switching = Vector2::zeros();

@@ -177,15 +177,16 @@ impl<T: Real> Controller<T, 2, 4> for SlidingMode2<T> {
         let (e, ed) = errors(x, r);
         let lambda = self.bandwidth(&e);
         let s = ed + lambda.component_mul(&e);
-        let (est, g_inv) = self.model.estimate(x, &st.status);
-        let Some(g_inv) = g_inv else {
+        let (est, inv) = self.model.estimate(x, &st.status);
+        let Some(inv) = inv else {
             return st.hold(&self.model.pairs, Faults::GAIN_FLOOR);
         };
-        let v = r.acceleration - est.a - lambda.component_mul(&ed);
-        let k = self.gains.gains(&v);
+        // U_EQ = Ĝ⁻¹·(θ̈* − Λė − â) = Ĝ⁻¹·(θ̈* − Λė) − Ĝ⁻¹·â.
+        let w = r.acceleration - lambda.component_mul(&ed);
+        let k = self.gains.gains(|| w - est.a);
         let sw = -Vector2::new(k[0] * sat(s[0] * self.inv_phi[0]), k[1] * sat(s[1] * self.inv_phi[1]));
-        let u_eq = g_inv * v;
-        let u_sw = g_inv * sw;
+        let u_eq = inv.g_inv * w - inv.offset;
+        let u_sw = inv.g_inv * sw;
         let mut out = ControlOutput::new(u_eq + u_sw, st.pressures, [false; 4]);
         out.surface = s;
         out.equivalent = u_eq;

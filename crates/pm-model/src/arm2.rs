@@ -221,19 +221,34 @@ pub struct ArmAffine<T: Real> {
     pub mass: Matrix2<T>,
     /// The torque gains `(τ1s, τ1e) = ∂τ/∂ΔP` (N·m per kPa).
     pub torque_gain: Vector2<T>,
+    /// `D·a = τ0 − C·θ̇ − f` (N·m): the drift as a torque.
+    pub drift_torque: Vector2<T>,
+}
+
+/// The affine map solved for the input: `ΔP = G⁻¹·(θ̈ − a) = G⁻¹·θ̈ − offset`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct AffineInverse<T: Real> {
+    /// `G⁻¹ = diag(τ1s, τ1e)⁻¹·D` (kPa per rad/s²).
+    pub g_inv: Matrix2<T>,
+    /// `G⁻¹·a = diag(τ1s, τ1e)⁻¹·(τ0 − C·θ̇ − f)` (kPa).
+    pub offset: Vector2<T>,
 }
 
 impl<T: Real> ArmAffine<T> {
-    /// `G⁻¹ = diag(τ1s, τ1e)⁻¹·D` in closed form (`D` is positive definite, so `G` is
-    /// singular only when a torque gain vanishes); `None` if a torque gain is zero or the
+    /// `G⁻¹` and `G⁻¹·a` in closed form: `G⁻¹ = diag(τ1)⁻¹·D` and `G⁻¹·a = diag(τ1)⁻¹·D·a`,
+    /// with `D·a` known without solving (`D` is positive definite, so `G` is singular only
+    /// when a torque gain vanishes). No division by `det D`: a controller that needs `a`
+    /// only through `G⁻¹·a` never waits for one. `None` if a torque gain is zero or the
     /// result is not finite.
-    #[inline]
-    pub fn g_inverse(&self) -> Option<Matrix2<T>> {
+    #[inline(always)]
+    pub fn inverse(&self) -> Option<AffineInverse<T>> {
         let t = self.torque_gain;
         let (inv_s, inv_e) = (T::one() / t[0], T::one() / t[1]);
         let d = &self.mass;
-        let inv = Matrix2::new(d[(0, 0)] * inv_s, d[(0, 1)] * inv_s, d[(1, 0)] * inv_e, d[(1, 1)] * inv_e);
-        (t[0] != T::zero() && t[1] != T::zero() && inv.iter().all(|v| v.is_finite())).then_some(inv)
+        let g_inv = Matrix2::new(d[(0, 0)] * inv_s, d[(0, 1)] * inv_s, d[(1, 0)] * inv_e, d[(1, 1)] * inv_e);
+        let offset = Vector2::new(self.drift_torque[0] * inv_s, self.drift_torque[1] * inv_e);
+        let finite = g_inv.iter().chain(offset.iter()).all(|v| v.is_finite());
+        (t[0] != T::zero() && t[1] != T::zero() && finite).then_some(AffineInverse { g_inv, offset })
     }
 }
 
@@ -448,7 +463,8 @@ impl<T: Real> Arm2<T> {
         let InertiaTerms { mass: d, det, bias } = self.rigid.inertia_terms(theta, dtheta);
         let tau0 = self.muscle_torque(theta, dtheta, &self.nominal_pressures(), status);
         let dinv_det = T::one() / det;
-        let a = solve2_inv_det(&d, dinv_det, &(tau0 - bias));
+        let drift_torque = tau0 - bias;
+        let a = solve2_inv_det(&d, dinv_det, &drift_torque);
         let t1 = self.torque_gain(theta, dtheta, status);
         // D⁻¹·diag(t1): columns of D⁻¹ scaled.
         let g = Matrix2::new(
@@ -457,7 +473,7 @@ impl<T: Real> Arm2<T> {
             -d[(1, 0)] * dinv_det * t1[0],
             d[(0, 0)] * dinv_det * t1[1],
         );
-        ArmAffine { a, g, mass: d, torque_gain: t1 }
+        ArmAffine { a, g, mass: d, torque_gain: t1, drift_torque }
     }
 
     /// `θ̈` for a differential-pressure command `ΔP`, allocated and clamped, plus `N` (8.1).

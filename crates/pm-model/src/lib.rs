@@ -18,7 +18,7 @@ pub mod rk4;
 pub mod state;
 pub mod trig;
 
-pub use arm2::{Arm2, ArmAffine, RestPose, RigidArm2};
+pub use arm2::{AffineInverse, Arm2, ArmAffine, RestPose, RigidArm2};
 pub use error::ModelError;
 pub use hanging_mass::HangingMass;
 pub use kinematics::Planar2Link;
