@@ -120,8 +120,20 @@ where
             _ => (last_ref, true),
         };
         last_ref = r;
-        let out = controller.step(&mut cstate, &x, &r);
-        let p = out.pressures;
+        // The record is built around the step's output, so the output is not copied into it.
+        let mut rec = StepRecord {
+            k,
+            t,
+            state: x,
+            reference: r,
+            output: controller.step(&mut cstate, &x, &r),
+            perturbation: SVector::zeros(),
+            at_stop,
+            reference_fault,
+            heat_scale: [T::one(); M],
+            status,
+        };
+        let p = rec.output.pressures;
         let prev = previous.unwrap_or(p);
         for i in 0..M {
             status[i] = status[i].after(prev[i], p[i]);
@@ -142,18 +154,8 @@ where
         };
         previous = Some(p);
         let n = perturbation.sample();
-        sink.record(&StepRecord {
-            k,
-            t,
-            state: x,
-            reference: r,
-            output: out,
-            perturbation: n,
-            at_stop,
-            reference_fault,
-            heat_scale,
-            status,
-        });
+        (rec.perturbation, rec.heat_scale, rec.status) = (n, heat_scale, status);
+        sink.record(&rec);
         at_stop = stepped.advance(&mut x, &p, &status, &n, dt, settings.substeps);
         k += 1;
         if !x.is_finite() {

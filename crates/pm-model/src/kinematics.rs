@@ -55,15 +55,16 @@ impl<T: Real> Planar2Link<T> {
     /// End-effector position `(x, y)`.
     #[inline]
     pub fn forward(&self, theta: &Vector2<T>) -> Vector2<T> {
-        let a = theta[0];
-        let b = theta[0] + theta[1];
-        Vector2::new(self.l1 * a.cos() + self.l2 * b.cos(), self.l1 * a.sin() + self.l2 * b.sin())
+        let (sa, ca) = theta[0].sin_cos_fast();
+        let (sb, cb) = (theta[0] + theta[1]).sin_cos_fast();
+        Vector2::new(self.l1 * ca + self.l2 * cb, self.l1 * sa + self.l2 * sb)
     }
 
     /// Elbow position `(x, y)`.
     #[inline]
     pub fn elbow(&self, theta: &Vector2<T>) -> Vector2<T> {
-        Vector2::new(self.l1 * theta[0].cos(), self.l1 * theta[0].sin())
+        let (s, c) = theta[0].sin_cos_fast();
+        Vector2::new(self.l1 * c, self.l1 * s)
     }
 
     /// Joint angles reaching `p` (7.13) on the branch `θ2 ∈ [0, π]`, `θ1 ∈ (−π, π]`.

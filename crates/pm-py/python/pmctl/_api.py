@@ -60,7 +60,7 @@ def simulate(
     ``precision="f32"`` runs the loop in single precision (results as float64).
     """
     sc = _load(scenario, controller, noise_dbw, seed, overrides)
-    return Result(**sc.run(bool(compare_model), precision))
+    return Result._from_fields(sc.run(bool(compare_model), precision))
 
 
 class _Progress:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, Dict, Optional, Tuple, Union
 
 import numpy as np
@@ -73,6 +73,17 @@ class Result:
     link_lengths: Optional[np.ndarray]
     config_toml: str
 
+    @classmethod
+    def _from_fields(cls, values: Dict[str, Any]) -> "Result":
+        """The result of one run from the binding's dict of every field, without the
+        generated ``__init__`` (a frozen dataclass sets its 27 fields one
+        ``object.__setattr__`` at a time: ~7 us of a ~170 us ``simulate``)."""
+        if values.keys() != _RESULT_FIELDS:
+            return cls(**values)
+        obj = object.__new__(cls)
+        obj.__dict__.update(values)
+        return obj
+
     def to_csv(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Writes ``t, theta_i, theta_ref_i, error_i, dp_i, pressure_j`` (0-based ``i``, ``j``)."""
         j, m = range(self.joints), range(self.muscles)
@@ -104,6 +115,9 @@ class Result:
         if extra:
             lines.append(_metrics_lines(extra, width))
         return "\n".join(lines)
+
+
+_RESULT_FIELDS = {f.name for f in fields(Result)}
 
 
 @dataclass(frozen=True, eq=False, repr=False)
