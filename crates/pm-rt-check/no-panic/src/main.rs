@@ -56,7 +56,7 @@ macro_rules! wrappers {
             use pm_model::{
                 AntagonisticPair, Arm2, EndEffectorPath, HangingMass, Inflation, JointLimits, JointReference,
                 JointState, ModelError, MuscleCoefficients, OneJointLimb, PairPressures, PathSample, Planar2Link,
-                Plant, SinusoidalPath,
+                Plant, Real, SinusoidalPath,
             };
 
             type T = $t;
@@ -185,6 +185,19 @@ macro_rules! wrappers {
             #[inline(never)]
             pub fn path_sample(p: &SinusoidalPath<T>, t: T) -> PathSample<T> {
                 p.sample(t)
+            }
+
+            // ---- bounded-range trigonometry (every path: direct, reduced, full range) ------
+            #[no_panic]
+            #[inline(never)]
+            pub fn sin_cos_fast(x: T) -> (T, T) {
+                x.sin_cos_fast()
+            }
+
+            #[no_panic]
+            #[inline(never)]
+            pub fn atan2_fast(y: T, x: T) -> T {
+                y.atan2_fast(x)
             }
 
             #[no_panic]
@@ -540,6 +553,9 @@ macro_rules! exercise {
             $m::circle_reference(&circle, l(k as f64 * 0.01)).map_or(l(0.0), |r| r.position[0])
         ));
         each!("path", |k| sink($m::path_sample(&path, l(k as f64 * 0.01)).position[0]));
+        // Arguments through all three sin_cos paths (|x| ≤ 3π/2, reduced, beyond) and atan2's.
+        each!("sin_cos", |k| sink($m::sin_cos_fast(l((k as f64 - 512.0) * [0.01, 3.0, 1e4][k % 3])).0));
+        each!("atan2", |k| sink($m::atan2_fast(l(k as f64 - 300.0), l(0.5 - (k % 7) as f64))));
         each!("limits", |k| {
             let mut x = xs2[k];
             x.position *= l(2.0);
