@@ -67,8 +67,17 @@ impl<T: Real, const N: usize> GaussianPerturbation<T, N> {
     }
 
     /// The next period's perturbation (zeros when σ = 0, without drawing).
-    #[inline]
+    #[inline(always)]
     pub fn sample(&mut self) -> SVector<T, N> {
+        // The noiseless case (most scenarios) inline; the draws one call away.
+        if self.sigma.iter().all(|s| !(*s > T::zero())) {
+            return SVector::zeros();
+        }
+        self.draw()
+    }
+
+    #[inline(never)]
+    fn draw(&mut self) -> SVector<T, N> {
         let mut n = SVector::zeros();
         for i in 0..N {
             if self.sigma[i] > T::zero() {
