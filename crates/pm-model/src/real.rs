@@ -75,7 +75,6 @@ pub const G_CHAPTER5: f64 = 9.8;
 /// for `±∞` or NaN, and a NaN survives the sum; the short-circuiting `iter().all(is_finite)`
 /// costs a compare and a branch per value (about 7 instructions each on the step's path).
 #[inline(always)]
-#[allow(clippy::eq_op)]
 pub fn all_finite<T: Real>(values: impl IntoIterator<Item = T>) -> bool {
     values.into_iter().fold(T::zero(), |acc, v| acc + (v - v)) == T::zero()
 }
