@@ -2,7 +2,6 @@
 //! period, a small `Copy` state, and a step that cannot fail.
 
 use nalgebra::SVector;
-use pm_model::real::all_finite;
 use pm_model::{Inflation, JointReference, JointState, Real};
 
 use crate::allocate::Allocator;
@@ -61,7 +60,7 @@ impl<T: Real, const N: usize, const M: usize> CommandMemory<T, N, M> {
         allocator: &A,
         mut out: ControlOutput<T, N, M>,
     ) -> ControlOutput<T, N, M> {
-        if !all_finite(out.command.iter().copied()) {
+        if !out.command.iter().all(|c| c.is_finite()) {
             out.command = self.command;
             out.faults.insert(Faults::NON_FINITE_COMMAND);
         }

@@ -9,7 +9,7 @@
 
 use nalgebra::Vector2;
 use pm_model::arm2::Arm2;
-use pm_model::real::{all_finite, sgn};
+use pm_model::real::sgn;
 use pm_model::{JointReference, JointState, ModelError, Real};
 
 use crate::arm_model::{check_positive2, errors, ArmModel, GainLaw, Gains};
@@ -167,7 +167,7 @@ impl<T: Real> Controller<T, 2, 4> for IntegralSmc<T> {
         let u_eq = inv.g_inv * w - inv.offset;
         let u_sw = -(inv.g_inv * Vector2::new(k[0] * sgn(s[0]), k[1] * sgn(s[1])));
         st.switching += self.filter_alpha.component_mul(&(u_sw - st.switching));
-        if !all_finite(st.switching.iter().copied()) {
+        if !st.switching.iter().all(|u| u.is_finite()) {
             st.switching = Vector2::zeros();
         }
         let mut out = ControlOutput::new(u_eq + st.switching, st.memory.pressures, [false; 4]);

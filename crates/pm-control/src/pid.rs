@@ -10,7 +10,6 @@
 
 use nalgebra::SVector;
 use pm_model::arm2::Arm2;
-use pm_model::real::all_finite;
 use pm_model::{AntagonisticPair, Inflation, JointReference, JointState, ModelError, Real};
 
 use crate::allocate::Allocator;
@@ -261,7 +260,7 @@ impl<T: Real, A: Allocator<T, N, M> + Copy, const N: usize, const M: usize> Cont
             out.switching[i] = d;
             out.integral[i] = st.integral[i];
         }
-        if !all_finite(st.integral.iter().chain(st.derivative.iter()).copied()) {
+        if !st.integral.iter().all(|v| v.is_finite()) || !st.derivative.iter().all(|v| v.is_finite()) {
             st.integral = SVector::zeros();
             st.derivative = SVector::zeros();
         }

@@ -7,7 +7,7 @@ use crate::error::check;
 use crate::linalg::{inverse2, solve2_inv_det};
 use crate::muscle::{AntagonisticPair, ForceLaw, Inflation, MuscleCoefficients, PairPressures, PressureLimits};
 use crate::plant::{advance_with, Plant};
-use crate::real::{all_finite, G_STANDARD};
+use crate::real::G_STANDARD;
 use crate::state::{JointLimits, JointState};
 use crate::{ModelError, Real};
 
@@ -247,7 +247,7 @@ impl<T: Real> ArmAffine<T> {
         let d = &self.mass;
         let g_inv = Matrix2::new(d[(0, 0)] * inv_s, d[(0, 1)] * inv_s, d[(1, 0)] * inv_e, d[(1, 1)] * inv_e);
         let offset = Vector2::new(self.drift_torque[0] * inv_s, self.drift_torque[1] * inv_e);
-        let finite = all_finite(g_inv.iter().chain(offset.iter()).copied());
+        let finite = g_inv.iter().chain(offset.iter()).all(|v| v.is_finite());
         (t[0] != T::zero() && t[1] != T::zero() && finite).then_some(AffineInverse { g_inv, offset })
     }
 }

@@ -71,14 +71,6 @@ pub const G_STANDARD: f64 = 9.81;
 /// Gravity used by the chapter 5 reproduction to match (5.14)–(5.16).
 pub const G_CHAPTER5: f64 = 9.8;
 
-/// `true` if every value is finite. Branch-free: `v − v` is `0` for a finite `v` and NaN
-/// for `±∞` or NaN, and a NaN survives the sum; the short-circuiting `iter().all(is_finite)`
-/// costs a compare and a branch per value (about 7 instructions each on the step's path).
-#[inline(always)]
-pub fn all_finite<T: Real>(values: impl IntoIterator<Item = T>) -> bool {
-    values.into_iter().fold(T::zero(), |acc, v| acc + (v - v)) == T::zero()
-}
-
 /// `sat(y)` of (4.7): `y` inside `[-1, 1]`, its sign outside. NaN maps to 0.
 #[inline]
 pub fn sat<T: Real>(y: T) -> T {
@@ -130,11 +122,5 @@ mod tests {
         assert_eq!(clamp(5.0_f64, 1.0, 2.0), 2.0);
         assert_eq!(sgn(0.0_f64), 0.0);
         assert_eq!(f32::lit(0.5).to_f64(), 0.5);
-        assert!(all_finite([1.0_f64, -3e300, 0.0, -0.0, 5e-324]));
-        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-            assert!(!all_finite([1.0, bad, 2.0]));
-        }
-        assert!(!all_finite([f32::MAX, f32::INFINITY]));
-        assert!(all_finite::<f64>([]));
     }
 }

@@ -2,7 +2,6 @@
 
 use nalgebra::SVector;
 
-use crate::real::all_finite;
 use crate::{ModelError, Real};
 
 /// Positions (rad, or m for the hanging mass) and velocities of `N` joints.
@@ -28,7 +27,7 @@ impl<T: Real, const N: usize> JointState<T, N> {
 
     /// `true` if every component is finite.
     pub fn is_finite(&self) -> bool {
-        all_finite(self.position.iter().chain(self.velocity.iter()).copied())
+        self.position.iter().chain(self.velocity.iter()).all(|x| x.is_finite())
     }
 
     /// `self + h·k`, the RK4 building block.
@@ -58,7 +57,7 @@ impl<T: Real, const N: usize> JointReference<T, N> {
 
     /// `true` if every component is finite.
     pub fn is_finite(&self) -> bool {
-        all_finite(self.position.iter().chain(self.velocity.iter()).chain(self.acceleration.iter()).copied())
+        self.position.iter().chain(self.velocity.iter()).chain(self.acceleration.iter()).all(|x| x.is_finite())
     }
 }
 
