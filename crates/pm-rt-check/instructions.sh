@@ -60,6 +60,8 @@ row "SMC step (one-joint, 6.6)" smc1 smc1_step smc1
 row "PID step (one-joint)" pid1 pid1_step pid1
 row "state feedback step (ch. 5)" state-feedback state_feedback_step state-feedback
 row "fuzzy bandwidth inference (1 input, 3 rules)" fuzzy mamdani_infer -
+row "sin_cos, bounded range (joint angles, pm_model::trig)" sin_cos sin_cos_fast -
+row "atan2, bounded range (pm_model::trig)" atan2 atan2_fast -
 row "allocation, two pairs (Arm2::allocate)" allocate arm2_allocate -
 row "muscle force" force muscle_force -
 row "two-joint plant derivative" arm2-accel arm2_acceleration -

@@ -271,6 +271,21 @@ pub struct Arm2<T: Real> {
     shoulder: AntagonisticPair<T>,
     elbow: AntagonisticPair<T>,
     limits: JointLimits<T, 2>,
+    /// Each group's force law at its nominal pressure, per status (`[Inflating, Deflating]`):
+    /// fixed by the parameters, so [`affine`](Self::affine) does not recompute it each step.
+    nominal_laws: [[ForceLaw<T>; 2]; 4],
+}
+
+/// The force laws at the nominal pressures `[P0bs, P0ts, P0be, P0te]`, for both statuses.
+fn nominal_laws<T: Real>(
+    muscles: &[MuscleCoefficients<T>; 4],
+    shoulder: &AntagonisticPair<T>,
+    elbow: &AntagonisticPair<T>,
+) -> [[ForceLaw<T>; 2]; 4] {
+    let p0 = [shoulder.nominal_agonist, shoulder.nominal_antagonist, elbow.nominal_agonist, elbow.nominal_antagonist];
+    core::array::from_fn(|i| {
+        [muscles[i].at_pressure(p0[i], Inflation::Inflating), muscles[i].at_pressure(p0[i], Inflation::Deflating)]
+    })
 }
 
 impl<T: Real> Arm2<T> {
@@ -305,17 +320,17 @@ impl<T: Real> Arm2<T> {
             }
         }
         let half_pi = T::frac_pi_2();
+        let shoulder =
+            AntagonisticPair::try_new(shoulder.nominal_agonist, shoulder.nominal_antagonist, shoulder.limits)?;
+        let elbow = AntagonisticPair::try_new(elbow.nominal_agonist, elbow.nominal_antagonist, elbow.limits)?;
         Ok(Self {
             rigid,
             geometry,
             muscles: checked,
-            shoulder: AntagonisticPair::try_new(
-                shoulder.nominal_agonist,
-                shoulder.nominal_antagonist,
-                shoulder.limits,
-            )?,
-            elbow: AntagonisticPair::try_new(elbow.nominal_agonist, elbow.nominal_antagonist, elbow.limits)?,
+            shoulder,
+            elbow,
             limits: JointLimits { lower: Vector2::new(-half_pi, T::zero()), upper: Vector2::new(half_pi, T::pi()) },
+            nominal_laws: nominal_laws(&checked, &shoulder, &elbow),
         })
     }
 
@@ -461,7 +476,8 @@ impl<T: Real> Arm2<T> {
     #[inline(always)]
     pub fn affine(&self, theta: &Vector2<T>, dtheta: &Vector2<T>, status: &[Inflation; 4]) -> ArmAffine<T> {
         let InertiaTerms { mass: d, det, bias } = self.rigid.inertia_terms(theta, dtheta);
-        let tau0 = self.muscle_torque(theta, dtheta, &self.nominal_pressures(), status);
+        let laws = core::array::from_fn(|i| self.nominal_laws[i][status[i] as usize]);
+        let tau0 = self.muscle_torque_of(theta, dtheta, &laws);
         let dinv_det = T::one() / det;
         let drift_torque = tau0 - bias;
         let a = solve2_inv_det(&d, dinv_det, &drift_torque);
@@ -589,6 +605,7 @@ fn unreachable_arm<T: Real>() -> Arm2<T> {
         shoulder: s,
         elbow: e,
         limits: JointLimits::unlimited(),
+        nominal_laws: nominal_laws(&[n; 4], &s, &e),
     }
 }
 
@@ -632,7 +649,7 @@ impl<T: Real> Plant<T, 2, 4> for Arm2<T> {
     }
 
     fn with_muscles(&self, muscles: [MuscleCoefficients<T>; 4]) -> Self {
-        Self { muscles, ..*self }
+        Self { muscles, nominal_laws: nominal_laws(&muscles, &self.shoulder, &self.elbow), ..*self }
     }
 }
 

@@ -553,8 +553,8 @@ macro_rules! exercise {
             $m::circle_reference(&circle, l(k as f64 * 0.01)).map_or(l(0.0), |r| r.position[0])
         ));
         each!("path", |k| sink($m::path_sample(&path, l(k as f64 * 0.01)).position[0]));
-        // Arguments through all three sin_cos paths (|x| ≤ 3π/2, reduced, beyond) and atan2's.
-        each!("sin_cos", |k| sink($m::sin_cos_fast(l((k as f64 - 512.0) * [0.01, 3.0, 1e4][k % 3])).0));
+        // Joint-angle arguments (|x| ≤ 4.6: the direct path); the proof covers every path.
+        each!("sin_cos", |k| sink($m::sin_cos_fast(l((k as f64 - 512.0) * 0.009)).0));
         each!("atan2", |k| sink($m::atan2_fast(l(k as f64 - 300.0), l(0.5 - (k % 7) as f64))));
         each!("limits", |k| {
             let mut x = xs2[k];
