@@ -139,7 +139,7 @@ impl<T: Real> Controller<T, 2, 4> for IntegralSmc<T> {
         let (e, ed) = errors(x, r);
         let mut out_faults = Faults::NONE;
         if st.anchored {
-            let half = self.dt / T::lit(2.0);
+            let half = self.dt * T::lit(0.5);
             for i in 0..2 {
                 let inc = (e[i] + st.last_error[i]) * half;
                 let frozen = self.anti_windup == AntiWindup::Conditional

@@ -63,7 +63,8 @@ pub fn advance_with<T: Real, const N: usize>(
     mut accel: impl FnMut(&JointState<T, N>) -> SVector<T, N>,
 ) -> [bool; N] {
     let n = substeps.max(1);
-    let h = dt / T::lit(f64::from(n));
+    // dt/1 is dt: no division in the usual one-step period.
+    let h = if n == 1 { dt } else { dt / T::lit(f64::from(n)) };
     let mut hit = [false; N];
     for _ in 0..n {
         *x = rk4_step(x, h, &mut accel);

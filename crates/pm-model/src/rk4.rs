@@ -16,7 +16,8 @@ pub fn rk4_step<T: Real, const N: usize>(
     mut accel: impl FnMut(&JointState<T, N>) -> SVector<T, N>,
 ) -> JointState<T, N> {
     let two = T::lit(2.0);
-    let half = h / two;
+    // h·½ is h/2 exactly, without a division.
+    let half = h * T::lit(0.5);
     let mut deriv = |s: &JointState<T, N>| JointState { position: s.velocity, velocity: accel(s) };
     let k1 = deriv(x);
     let k2 = deriv(&x.add_scaled(&k1, half));
