@@ -32,11 +32,32 @@ fn bench_step<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
     });
 }
 
+/// The same step with its output read in place (`black_box(&out)`), as a control loop reads
+/// it, instead of moved into `black_box` by value (a `memcpy` of the 152-byte `f64` output
+/// per iteration that `bench_step` includes). Both figures are reported.
+fn bench_step_in_place<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
+    c: &mut Criterion,
+    name: &str,
+    ctrl: &C,
+    inputs: &common::Inputs<T, N>,
+) {
+    let mut st = ctrl.initial_state();
+    let mut k = 0usize;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            k = (k + 1) & (RING - 1);
+            let out = ctrl.step(&mut st, black_box(&inputs.x[k]), black_box(&inputs.r[k]));
+            black_box(&out);
+        })
+    });
+}
+
 fn controllers<T: Real>(c: &mut Criterion, p: &str) {
     let arm = common::arm_inputs::<T>();
     let limb = common::limb_inputs::<T>();
     let mass = common::mass_inputs::<T>();
     bench_step(c, &format!("step/ismc/{p}"), &common::ismc::<T>(), &arm);
+    bench_step_in_place(c, &format!("step-in-place/ismc/{p}"), &common::ismc::<T>(), &arm);
     bench_step(c, &format!("step/smc2/{p}"), &common::smc2::<T>(), &arm);
     bench_step(c, &format!("step/fsmc/{p}"), &common::fsmc::<T>(), &arm);
     bench_step(c, &format!("step/pid2/{p}"), &common::pid2::<T>(), &arm);

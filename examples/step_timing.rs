@@ -71,9 +71,10 @@ fn measure<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
     let mut st = c.initial_state();
     for i in 0..10_000 {
         let k = i & (RING - 1);
-        black_box(c.step(&mut st, black_box(&inp.x[k]), black_box(&inp.r[k])));
+        black_box(&c.step(&mut st, black_box(&inp.x[k]), black_box(&inp.r[k])));
     }
-    // Batches.
+    // Batches. The output is read in place (`black_box(&out)`), as a control loop reads it;
+    // `black_box(out)` by value would add a `memcpy` of the 152-byte f64 output per call.
     let batches = 1000;
     let per = (steps / batches).max(1);
     let mut means = Vec::with_capacity(batches);
@@ -82,7 +83,7 @@ fn measure<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
         let t0 = Instant::now();
         for _ in 0..per {
             let k = i & (RING - 1);
-            black_box(c.step(&mut st, black_box(&inp.x[k]), black_box(&inp.r[k])));
+            black_box(&c.step(&mut st, black_box(&inp.x[k]), black_box(&inp.r[k])));
             i += 1;
         }
         means.push(t0.elapsed().as_nanos() as f64 / per as f64);
