@@ -13,42 +13,52 @@ use std::hint::black_box;
 
 use common::RING;
 use criterion::{criterion_group, criterion_main, Criterion};
-use pm_control::Controller;
+use pm_control::{ControlOutput, Controller};
 use pm_model::{Arm2, Real};
 
+/// Steps `ctrl` on the next input each iteration and hands the output to `consume`, whose
+/// result the timed closure returns (criterion moves it into `black_box`).
+fn bench_step_with<T, C, R, const N: usize, const M: usize>(
+    c: &mut Criterion,
+    name: &str,
+    ctrl: &C,
+    inputs: &common::Inputs<T, N>,
+    consume: impl Fn(ControlOutput<T, N, M>) -> R,
+) where
+    T: Real,
+    C: Controller<T, N, M>,
+{
+    let mut st = ctrl.initial_state();
+    let mut k = 0usize;
+    c.bench_function(name, |b| {
+        b.iter(|| {
+            k = (k + 1) & (RING - 1);
+            consume(ctrl.step(&mut st, black_box(&inputs.x[k]), black_box(&inputs.r[k])))
+        })
+    });
+}
+
+/// The step with its output returned by value: criterion's `black_box` then copies it
+/// (for the 152-byte `f64` output of the two-joint controllers, a `memcpy` per iteration).
 fn bench_step<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
     c: &mut Criterion,
     name: &str,
     ctrl: &C,
     inputs: &common::Inputs<T, N>,
 ) {
-    let mut st = ctrl.initial_state();
-    let mut k = 0usize;
-    c.bench_function(name, |b| {
-        b.iter(|| {
-            k = (k + 1) & (RING - 1);
-            black_box(ctrl.step(&mut st, black_box(&inputs.x[k]), black_box(&inputs.r[k])))
-        })
-    });
+    bench_step_with(c, name, ctrl, inputs, |out| out);
 }
 
-/// The same step with its output read in place (`black_box(&out)`), as a control loop reads
-/// it, instead of moved into `black_box` by value (a `memcpy` of the 152-byte `f64` output
-/// per iteration that `bench_step` includes). Both figures are reported.
+/// The same step with its output read in place (`black_box(&out)`), as a control loop
+/// reads it. Both figures are reported.
 fn bench_step_in_place<T: Real, C: Controller<T, N, M>, const N: usize, const M: usize>(
     c: &mut Criterion,
     name: &str,
     ctrl: &C,
     inputs: &common::Inputs<T, N>,
 ) {
-    let mut st = ctrl.initial_state();
-    let mut k = 0usize;
-    c.bench_function(name, |b| {
-        b.iter(|| {
-            k = (k + 1) & (RING - 1);
-            let out = ctrl.step(&mut st, black_box(&inputs.x[k]), black_box(&inputs.r[k]));
-            black_box(&out);
-        })
+    bench_step_with(c, name, ctrl, inputs, |out| {
+        black_box(&out);
     });
 }
 
