@@ -75,15 +75,7 @@ impl<T: Real> RigidArm2<T> {
     /// and (7.6) drop: the physically consistent matrix (spec section 4).
     #[inline]
     pub fn mass_matrix(&self, theta2: T) -> Matrix2<T> {
-        let [m1, m2] = self.mass;
-        let [l1, _] = self.length;
-        let [lc1, lc2] = self.com;
-        let [i1, i2] = self.inertia;
-        let (_, c2) = theta2.sin_cos_fast();
-        let d11 = m1 * lc1 * lc1 + m2 * (l1 * l1 + lc2 * lc2 + T::lit(2.0) * l1 * lc2 * c2) + i1 + i2;
-        let d12 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
-        let d22 = m2 * lc2 * lc2 + i2;
-        Matrix2::new(d11, d12, d12, d22)
+        self.mass_at(theta2.sin_cos_fast().1).0
     }
 
     /// Coriolis/centrifugal matrix `C(θ, θ̇)` (3.4), (7.8), `h = −m2·l1·lc2·sin θ2`.
@@ -96,19 +88,13 @@ impl<T: Real> RigidArm2<T> {
     /// Gravity torques `f(θ)` (3.5), (7.9).
     #[inline]
     pub fn gravity_torque(&self, theta: &Vector2<T>) -> Vector2<T> {
-        let [m1, m2] = self.mass;
-        let [lc1, lc2] = self.com;
-        let g = self.gravity;
-        let (s1, c1) = theta[0].sin_cos_fast();
-        let (s2, c2) = theta[1].sin_cos_fast();
-        let f2 = m2 * lc2 * g * (c1 * c2 - s1 * s2);
-        Vector2::new((m1 * lc1 + m2 * self.length[0]) * g * c1 + f2, f2)
+        self.gravity_at(theta[0].sin_cos_fast(), theta[1].sin_cos_fast())
     }
 
     /// `C(θ, θ̇)·θ̇ + f(θ)`: everything but inertia and the applied torque.
     #[inline]
     pub fn bias_torque(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> Vector2<T> {
-        self.coriolis(theta[1], dtheta) * dtheta + self.gravity_torque(theta)
+        self.inertia_terms(theta, dtheta).bias
     }
 
     /// `θ̈ = D⁻¹(τ − C·θ̇ − f)`, the rigid arm alone (closed-form 2×2 solve).
@@ -121,33 +107,41 @@ impl<T: Real> RigidArm2<T> {
     /// `D(θ)`, `det D` and `C(θ, θ̇)·θ̇ + f(θ)` together, from one `sin_cos` of each joint
     /// angle (`cos(θ1 + θ2) = c1·c2 − s1·s2`): what [`mass_matrix`](Self::mass_matrix) and
     /// [`bias_torque`](Self::bias_torque) give, with two trigonometric calls instead of four.
-    ///
-    /// With `d12 = d22 + β·c2`, `d11 = A + 2β·c2` (`β = m2·l1·lc2`), the determinant is
-    /// `d22·(m1·lc1² + m2·l1² + I1) − (β·c2)²`: no cancellation, and a shorter dependency
-    /// chain than `d11·d22 − d12²`.
     #[inline(always)]
     pub fn inertia_terms(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> InertiaTerms<T> {
+        let (sc1, (s2, c2)) = (theta[0].sin_cos_fast(), theta[1].sin_cos_fast());
+        let (mass, det) = self.mass_at(c2);
+        let h = -self.mass[1] * self.length[0] * self.com[1] * s2;
+        let (w1, w2) = (dtheta[0], dtheta[1]);
+        // C·θ̇ of (3.4): (h·θ̇2·θ̇1 + h·(θ̇1 + θ̇2)·θ̇2, −h·θ̇1²).
+        let coriolis = Vector2::new(h * w2 * w1 + h * (w1 + w2) * w2, -h * w1 * w1);
+        InertiaTerms { mass, det, bias: coriolis + self.gravity_at(sc1, (s2, c2)) }
+    }
+
+    /// `D` and `det D` at `cos θ2`. With `d12 = d22 + β·c2`, `d11 = A + 2β·c2`
+    /// (`β = m2·l1·lc2`), the determinant is `d22·(m1·lc1² + m2·l1² + I1) − (β·c2)²`: no
+    /// cancellation, and a shorter dependency chain than `d11·d22 − d12²`.
+    #[inline(always)]
+    fn mass_at(&self, c2: T) -> (Matrix2<T>, T) {
         let [m1, m2] = self.mass;
         let [l1, _] = self.length;
         let [lc1, lc2] = self.com;
         let [i1, i2] = self.inertia;
-        let (s1, c1) = theta[0].sin_cos_fast();
-        let (s2, c2) = theta[1].sin_cos_fast();
-        let beta = m2 * l1 * lc2;
         let d22 = m2 * lc2 * lc2 + i2;
         let proximal = m1 * lc1 * lc1 + m2 * l1 * l1 + i1;
-        let bc2 = beta * c2;
-        let d11 = proximal + d22 + T::lit(2.0) * bc2;
-        let d12 = d22 + bc2;
-        let det = d22 * proximal - bc2 * bc2;
-        let h = -beta * s2;
+        let bc2 = m2 * l1 * lc2 * c2;
+        let (d11, d12) = (proximal + d22 + T::lit(2.0) * bc2, d22 + bc2);
+        (Matrix2::new(d11, d12, d12, d22), d22 * proximal - bc2 * bc2)
+    }
+
+    /// `f(θ)` from `(sin θ1, cos θ1)` and `(sin θ2, cos θ2)`; `cos(θ1 + θ2) = c1·c2 − s1·s2`.
+    #[inline(always)]
+    fn gravity_at(&self, (s1, c1): (T, T), (s2, c2): (T, T)) -> Vector2<T> {
+        let [m1, m2] = self.mass;
+        let [lc1, lc2] = self.com;
         let g = self.gravity;
         let f2 = m2 * lc2 * g * (c1 * c2 - s1 * s2);
-        let (w1, w2) = (dtheta[0], dtheta[1]);
-        // C·θ̇ of (3.4): (h·θ̇2·θ̇1 + h·(θ̇1 + θ̇2)·θ̇2, −h·θ̇1²).
-        let coriolis = Vector2::new(h * w2 * w1 + h * (w1 + w2) * w2, -h * w1 * w1);
-        let gravity = Vector2::new((m1 * lc1 + m2 * l1) * g * c1 + f2, f2);
-        InertiaTerms { mass: Matrix2::new(d11, d12, d12, d22), det, bias: coriolis + gravity }
+        Vector2::new((m1 * lc1 + m2 * self.length[0]) * g * c1 + f2, f2)
     }
 
     /// `τ = D·θ̈ + C·θ̇ + f`.
