@@ -721,6 +721,22 @@ mod tests {
     }
 
     #[test]
+    fn cached_nominal_laws_follow_the_muscles_and_the_inverse_inverts() {
+        // Arm2 caches each group's force law at its nominal pressure; swapping the muscles
+        // must give exactly the arm built with them.
+        let (q, qd) = (Vector2::new(0.2, 2.1), Vector2::new(-0.7, 0.4));
+        let swapped = Arm2::<f64>::nominal().with_muscles(Arm2::<f64>::table3().muscles());
+        assert_eq!(swapped.affine(&q, &qd, &ST), Arm2::<f64>::table3().affine(&q, &qd, &ST));
+        assert_ne!(swapped.affine(&q, &qd, &ST), Arm2::<f64>::nominal().affine(&q, &qd, &ST));
+        // ΔP = G⁻¹·θ̈ − G⁻¹·a inverts θ̈ = a + G·ΔP.
+        let af = swapped.affine(&q, &qd, &ST);
+        let inv = af.inverse().unwrap();
+        assert!((inv.g_inv * af.g - Matrix2::identity()).norm() < 1e-12);
+        let dp = Vector2::new(-30.0, 55.0);
+        assert!((inv.g_inv * (af.a + af.g * dp) - inv.offset - dp).norm() < 1e-9);
+    }
+
+    #[test]
     fn rest_pose_is_computed_not_assumed() {
         let start = Vector2::new(-core::f64::consts::FRAC_PI_4, core::f64::consts::FRAC_PI_2);
         // Table 3 arm: an interior equilibrium exists (forearm near vertical), not the
