@@ -109,10 +109,13 @@ impl<T: Real> Planar2Link<T> {
     /// Time derivative of the Jacobian along `θ̇`.
     #[inline]
     pub fn jacobian_dot(&self, theta: &Vector2<T>, dtheta: &Vector2<T>) -> Matrix2<T> {
-        let (s1, c1) = theta[0].sin_cos_fast();
-        let (s12, c12) = (theta[0] + theta[1]).sin_cos_fast();
-        let w1 = dtheta[0];
-        let w12 = dtheta[0] + dtheta[1];
+        self.jacobian_dot_at(theta[0].sin_cos_fast(), (theta[0] + theta[1]).sin_cos_fast(), dtheta)
+    }
+
+    /// `J̇` from `(sin θ1, cos θ1)` and `(sin(θ1 + θ2), cos(θ1 + θ2))`.
+    #[inline(always)]
+    fn jacobian_dot_at(&self, (s1, c1): (T, T), (s12, c12): (T, T), dtheta: &Vector2<T>) -> Matrix2<T> {
+        let (w1, w12) = (dtheta[0], dtheta[0] + dtheta[1]);
         Matrix2::new(
             -self.l1 * c1 * w1 - self.l2 * c12 * w12,
             -self.l2 * c12 * w12,
@@ -143,13 +146,7 @@ impl<T: Real> Planar2Link<T> {
         let inv_det = T::one() / (l1 * l2 * ik.s2);
         let jinv = Matrix2::new(l2 * c12, l2 * s12, -p[0], -p[1]) * inv_det;
         let dtheta = jinv * s.velocity;
-        let (w1, w12) = (dtheta[0], dtheta[0] + dtheta[1]);
-        let jd = Matrix2::new(
-            -l1 * c1 * w1 - l2 * c12 * w12,
-            -l2 * c12 * w12,
-            -l1 * s1 * w1 - l2 * s12 * w12,
-            -l2 * s12 * w12,
-        );
+        let jd = self.jacobian_dot_at((s1, c1), (s12, c12), &dtheta);
         let ddtheta = jinv * (s.acceleration - jd * dtheta);
         let r = JointReference { position: ik.theta, velocity: dtheta, acceleration: ddtheta };
         if r.is_finite() {

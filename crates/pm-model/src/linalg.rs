@@ -34,6 +34,5 @@ pub fn solve2_inv_det<T: Real>(m: &Matrix2<T>, inv_det: T, b: &Vector2<T>) -> Ve
 /// e.g. a positive-definite inertia matrix).
 #[inline]
 pub fn solve2<T: Real>(m: &Matrix2<T>, b: &Vector2<T>) -> Vector2<T> {
-    let inv = T::one() / det2(m);
-    Vector2::new((m[(1, 1)] * b[0] - m[(0, 1)] * b[1]) * inv, (m[(0, 0)] * b[1] - m[(1, 0)] * b[0]) * inv)
+    solve2_inv_det(m, T::one() / det2(m), b)
 }

@@ -79,6 +79,13 @@ def _error(message: str) -> Exception:
     return PmctlError(message)
 
 
+def _finish_time_axes(ax, t, legend_size: str = "small") -> None:
+    """The time axis over the run and the legend: the last step of every time plot."""
+    if t.size:
+        ax.set_xlim(t[0], t[-1])
+    ax.legend(loc="best", fontsize=legend_size)
+
+
 def _new_axes(ax, figsize=(8.0, 4.5)):
     if ax is not None:
         return ax
@@ -289,9 +296,7 @@ def tracking_error(result, ax=None, joint: Optional[int] = None, show_bound: boo
     ax.set_xlabel("time $t$ (s)")
     ax.set_ylabel(rf"tracking error $e = \theta - \theta^*$ ({unit})")
     ax.set_title(_title(result, "Tracking error"))
-    if t.size:
-        ax.set_xlim(t[0], t[-1])
-    ax.legend(loc="best", fontsize="small")
+    _finish_time_axes(ax, t)
     if inset_path and getattr(result, "end_effector", None) is not None:
         inset = ax.inset_axes([0.68, 0.06, 0.3, 0.4])
         end_effector_path(result, ax=inset, arm_every=None)
@@ -320,9 +325,7 @@ def tracking(result, ax=None):
     unit = _unit(result)
     ax.set_ylabel(rf"$\theta$, $\theta^*$ ({unit})" if unit == "rad" else r"$x$, $x^*$ (m)")
     ax.set_title(_title(result, "Tracking performance"))
-    if t.size:
-        ax.set_xlim(t[0], t[-1])
-    ax.legend(loc="best", fontsize="small")
+    _finish_time_axes(ax, t)
     return ax
 
 
@@ -340,9 +343,7 @@ def control_effort(result, ax=None):
     ax.set_xlabel("time $t$ (s)")
     ax.set_ylabel("commanded pressure (kPa)" if muscles == 1 else r"control effort $\Delta p$ (kPa)")
     ax.set_title(_title(result, "Control effort"))
-    if t.size:
-        ax.set_xlim(t[0], t[-1])
-    ax.legend(loc="best", fontsize="small")
+    _finish_time_axes(ax, t)
     return ax
 
 
@@ -381,9 +382,7 @@ def pressures(result, ax=None):
     ax.set_xlabel("time $t$ (s)")
     ax.set_ylabel("pressure $P$ (kPa)")
     ax.set_title(_title(result, "Muscle pressures"))
-    if t.size:
-        ax.set_xlim(t[0], t[-1])
-    ax.legend(loc="best", fontsize="small")
+    _finish_time_axes(ax, t)
     return ax
 
 
@@ -412,9 +411,7 @@ def surfaces(result, ax=None):
     ax.set_xlabel("time $t$ (s)")
     ax.set_ylabel("sliding surface $s$ (rad/s)" if _unit(result) == "rad" else "sliding surface $s$ (m/s)")
     ax.set_title(_title(result, "Sliding surfaces"))
-    if t.size:
-        ax.set_xlim(t[0], t[-1])
-    ax.legend(loc="best", fontsize="small")
+    _finish_time_axes(ax, t)
     return ax
 
 
@@ -562,9 +559,7 @@ def model_error(result, ax=None, a_bound: Optional[Sequence[float]] = (25.0, 15.
     ax.set_ylabel(r"$|\hat a_i - a_i|$ (rad/s$^2$)")
     ax.set_title(_title(result, "Model error of the drift term"))
     ax.set_ylim(bottom=0.0)
-    if t.size:
-        ax.set_xlim(t[0], t[-1])
-    ax.legend(loc="best", fontsize="small")
+    _finish_time_axes(ax, t)
     return ax
 
 
@@ -602,9 +597,7 @@ def gain_matrix(result, axes=None, delta: float = 0.5):
             ax.set_ylabel(r"rad/(s$^2$·kPa)")
             if i == 1:
                 ax.set_xlabel("time $t$ (s)")
-            if t.size:
-                ax.set_xlim(t[0], t[-1])
-            ax.legend(loc="best", fontsize="x-small")
+            _finish_time_axes(ax, t, legend_size="x-small")
     return axes
 
 
