@@ -1,6 +1,9 @@
 //! Sweeps: what a parameter sweep adds to each run. Setting two keys of the chapter 8
 //! circle the general way (`Scenario::set`, a TOML round trip per call) against the
-//! precompiled tape of `ParamSweep::scenario`, beside one 5 s run for scale.
+//! precompiled tape of `ParamSweep::scenario`, beside one 5 s run for scale; and 64 runs of
+//! a coefficient sweep one thread, each run computing its own references (`live`, the
+//! baseline) against the sweep's references recorded once and replayed (`replayed`,
+//! `pm_sim::replay`; the same metrics to the bit, asserted before timing).
 //!
 //! `cargo bench --bench sweeps`.
 #![allow(missing_docs)]
@@ -8,7 +11,10 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use std::sync::atomic::AtomicBool;
+
 use pm_sim::param_sweep::ParamSweep;
+use pm_sim::sweep::{CoefficientSweep, SweepRun};
 use pm_sim::{run_scenario, Scenario, ScenarioName};
 use toml::Value;
 
@@ -35,5 +41,25 @@ fn overrides(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, overrides);
+fn replayed_references(c: &mut Criterion) {
+    const RUNS: usize = 64;
+    for (name, label) in [(ScenarioName::Ch7Circle, "ch7-circle-smc"), (ScenarioName::Ch8Circle, "ch8-circle-ismc")] {
+        let base = Scenario::builtin(name);
+        let sw = CoefficientSweep::try_new(&base, 0.5, 0).unwrap();
+        let cancel = AtomicBool::new(false);
+        let live =
+            || -> Vec<SweepRun> { (0..RUNS as u64).map(|i| sw.run_until::<f64>(&base, i, &cancel).unwrap()).collect() };
+        let mut out = live();
+        let want: Vec<String> = out.iter().map(|r| format!("{:?}", r.metrics)).collect();
+        sw.run_into(&base, 0, &mut out, &cancel).unwrap();
+        assert_eq!(want, out.iter().map(|r| format!("{:?}", r.metrics)).collect::<Vec<_>>());
+        let mut g = c.benchmark_group(format!("sweep/{RUNS}-runs-5s/{label}"));
+        g.sample_size(20);
+        g.bench_function("live", |b| b.iter(|| black_box(live())));
+        g.bench_function("replayed", |b| b.iter(|| sw.run_into(black_box(&base), 0, &mut out, &cancel).unwrap()));
+        g.finish();
+    }
+}
+
+criterion_group!(benches, overrides, replayed_references);
 criterion_main!(benches);

@@ -12,6 +12,8 @@ pub mod metrics;
 #[cfg(feature = "toml")]
 pub mod param_sweep;
 pub mod record;
+#[cfg(feature = "std")]
+pub mod replay;
 pub mod rig;
 pub mod run;
 pub mod scenario;

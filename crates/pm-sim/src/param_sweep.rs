@@ -24,7 +24,7 @@ use pm_model::Plant;
 use crate::config::{ConfigError, SIM_KEYS};
 use crate::error::ScenarioError;
 use crate::record::Diagnostics;
-use crate::run::run_scenario_until;
+use crate::replay::ReferenceTable;
 use crate::scenario::{LoopParts, LoopVisitor, Scenario};
 use crate::sweep::{CoefficientSweep, SweepRun};
 use crate::tape::{Tape, Tok};
@@ -198,12 +198,24 @@ impl ParamSweep {
 
     /// Run `index` with `values`, given up once `cancel` is set.
     pub fn run_until(&self, values: &[f64], index: u64, cancel: &AtomicBool) -> Result<SweepRun, RunError> {
+        self.run_replayed(values, index, None, cancel)
+    }
+
+    /// [`Self::run_until`] with the base's references replayed from `table` when the run
+    /// keeps the base's path and period (the same metrics to the bit, [`crate::replay`]).
+    pub fn run_replayed(
+        &self,
+        values: &[f64],
+        index: u64,
+        table: Option<&ReferenceTable>,
+        cancel: &AtomicBool,
+    ) -> Result<SweepRun, RunError> {
         let fail = |error: ConfigError| RunError { index, error };
         if cancel.load(Ordering::Relaxed) {
             return Err(fail(ScenarioError::Interrupted.into()));
         }
         let sc = self.scenario(values, index).map_err(fail)?;
-        let out = run_scenario_until::<f64>(&sc, || cancel.load(Ordering::Relaxed)).map_err(|e| {
+        let out = crate::replay::run_metrics(&sc, table, || cancel.load(Ordering::Relaxed)).map_err(|e| {
             fail(match e {
                 ScenarioError::Interrupted => e.into(),
                 other => ConfigError::Parse(format!("{} ({})", other, self.row(values))),
@@ -228,8 +240,9 @@ impl ParamSweep {
     ) -> Result<(), RunError> {
         let d = self.keys.len().max(1);
         self.check_table(start, values, out.len())?;
+        let table = ReferenceTable::for_runs(&self.base, out.len());
         for (i, slot) in out.iter_mut().enumerate() {
-            *slot = self.run_until(&values[i * d..(i + 1) * d], start + i as u64, cancel)?;
+            *slot = self.run_replayed(&values[i * d..(i + 1) * d], start + i as u64, table.as_ref(), cancel)?;
         }
         Ok(())
     }
@@ -246,8 +259,9 @@ impl ParamSweep {
         use rayon::prelude::*;
         let d = self.keys.len().max(1);
         self.check_table(start, values, out.len())?;
+        let table = ReferenceTable::for_runs(&self.base, out.len());
         out.par_iter_mut().enumerate().try_for_each(|(i, slot)| {
-            *slot = self.run_until(&values[i * d..(i + 1) * d], start + i as u64, cancel)?;
+            *slot = self.run_replayed(&values[i * d..(i + 1) * d], start + i as u64, table.as_ref(), cancel)?;
             Ok(())
         })
     }

@@ -117,7 +117,7 @@ impl<T: Real, const N: usize, const M: usize, O, F: FnMut() -> bool> Sink<T, N, 
 }
 
 /// Runs a scenario's loop for its metrics only.
-struct MetricsOnly<F>(F);
+pub(crate) struct MetricsOnly<F>(pub(crate) F);
 
 impl<T: Real, F: FnMut() -> bool> LoopVisitor<T> for MetricsOnly<F> {
     type Output = Outcome;

@@ -18,6 +18,8 @@ use crate::error::ScenarioError;
 use crate::metrics::Metrics;
 use core::sync::atomic::{AtomicBool, Ordering};
 
+#[cfg(feature = "std")]
+use crate::replay::ReferenceTable;
 use crate::run::run_scenario_until;
 use crate::scenario::{CoefficientSet, PlantSpec, Scenario};
 
@@ -132,7 +134,8 @@ impl CoefficientSweep {
     }
 
     /// Runs `start, start + 1, …` into `out` in order, one after the other, until `cancel`
-    /// is set. Allocation-free.
+    /// is set. Allocation-free without `std`; with it, the path's references are recorded
+    /// once for all the runs ([`crate::replay`]; the same metrics to the bit).
     pub fn run_into(
         &self,
         base: &Scenario,
@@ -140,8 +143,17 @@ impl CoefficientSweep {
         out: &mut [SweepRun],
         cancel: &AtomicBool,
     ) -> Result<(), ScenarioError> {
+        #[cfg(feature = "std")]
+        let table = ReferenceTable::for_runs(base, out.len());
         for (i, slot) in (start..).zip(out.iter_mut()) {
-            *slot = self.run_until::<f64>(base, i, cancel)?;
+            #[cfg(feature = "std")]
+            {
+                *slot = self.run_replayed(base, i, table.as_ref(), cancel)?;
+            }
+            #[cfg(not(feature = "std"))]
+            {
+                *slot = self.run_until::<f64>(base, i, cancel)?;
+            }
         }
         Ok(())
     }
@@ -156,10 +168,29 @@ impl CoefficientSweep {
         cancel: &AtomicBool,
     ) -> Result<(), ScenarioError> {
         use rayon::prelude::*;
+        let table = ReferenceTable::for_runs(base, out.len());
         out.par_iter_mut().enumerate().try_for_each(|(i, slot)| {
-            *slot = self.run_until::<f64>(base, start + i as u64, cancel)?;
+            *slot = self.run_replayed(base, start + i as u64, table.as_ref(), cancel)?;
             Ok(())
         })
+    }
+
+    /// Run `index` in `f64`, its reference replayed from `table` when there is one.
+    #[cfg(feature = "std")]
+    pub fn run_replayed(
+        &self,
+        base: &Scenario,
+        index: u64,
+        table: Option<&ReferenceTable>,
+        cancel: &AtomicBool,
+    ) -> Result<SweepRun, ScenarioError> {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(ScenarioError::Interrupted);
+        }
+        let (draw, noise_seed) = self.plan(base, index);
+        let sc = self.scenario(base, index)?;
+        let out = crate::replay::run_metrics(&sc, table, || cancel.load(Ordering::Relaxed))?;
+        Ok(SweepRun { metrics: out.metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed })
     }
 }
 

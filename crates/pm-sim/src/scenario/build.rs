@@ -49,6 +49,17 @@ pub struct LoopParts<'a, T: Real, P, C, R, const N: usize, const M: usize> {
     _muscles: PhantomData<[T; M]>,
 }
 
+impl<'a, T: Real, P, C, R, const N: usize, const M: usize> LoopParts<'a, T, P, C, R, N, M> {
+    /// These parts with `reference` in place of theirs (a replay of it, for example).
+    pub fn with_reference<'b, R2>(self, reference: &'b R2) -> LoopParts<'b, T, P, C, R2, N, M>
+    where
+        'a: 'b,
+    {
+        let LoopParts { scenario, plant, controller, x0, noise, heat, arms, rig, .. } = self;
+        LoopParts { scenario, plant, controller, reference, x0, noise, heat, arms, rig, _muscles: PhantomData }
+    }
+}
+
 /// The controller's arm model and the simulated arm.
 #[derive(Copy, Clone, Debug)]
 pub struct ArmPair<'a, T: Real> {
