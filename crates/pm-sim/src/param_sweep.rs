@@ -5,7 +5,7 @@
 //!
 //! The keys are resolved once, by `Scenario::set`'s rules, to positions in a recorded tape
 //! of the base scenario; a run replays the tape with its values in those positions
-//! ([`crate::tape`]), which gives the scenario `Scenario::set` would give, without a TOML
+//! (the crate's `tape` module), which gives the scenario `Scenario::set` would give, without a TOML
 //! round trip per run. Each run's scenario depends only on its row (and `(seed, i)`), so the
 //! result does not depend on how the table is cut into calls, threads or machines.
 
