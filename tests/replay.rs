@@ -96,6 +96,15 @@ fn times_past_the_table_and_other_paths_are_asked_of_the_live_source() {
 }
 
 #[test]
+fn long_runs_record_the_first_periods_only() {
+    let mut sc = common::scenario(ScenarioName::Ch7Circle, ControllerKind::Ismc);
+    sc.sim.duration = (ReferenceTable::MAX_PERIODS + 1000) as f64 * sc.sim.dt;
+    let table = ReferenceTable::record(&sc).unwrap();
+    assert_eq!(table.len(), ReferenceTable::MAX_PERIODS);
+    assert_replay_is_live(&sc, Some(&table), 1);
+}
+
+#[test]
 fn sweeps_use_the_table_and_give_the_live_metrics() {
     let sc = common::scenario(ScenarioName::Ch7Circle, ControllerKind::Smc);
     let sw = CoefficientSweep::try_new(&sc, 0.5, 11).unwrap();

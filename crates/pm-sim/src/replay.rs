@@ -42,8 +42,12 @@ pub struct ReferenceTable {
 }
 
 impl ReferenceTable {
-    /// Records `sc`'s reference over its run (an even number of periods, as the loop asks
-    /// for them in pairs).
+    /// Most periods a table holds (3.7 MB, 655 s at 100 Hz): a long run's later periods are
+    /// asked of the live source, so that a table stays a small part of a sweep's memory.
+    pub const MAX_PERIODS: usize = 1 << 16;
+
+    /// Records `sc`'s reference over its run, or its first [`Self::MAX_PERIODS`] periods
+    /// (an even number of periods, as the loop asks for them in pairs).
     pub fn record(sc: &Scenario) -> Result<Self, ScenarioError> {
         sc.visit::<f64, _>(Record)
     }
@@ -105,7 +109,7 @@ impl LoopVisitor<f64> for Record {
         R: ReferenceSource<f64, N>,
     {
         let dt = parts.controller.period();
-        let periods = parts.scenario.periods();
+        let periods = parts.scenario.periods().min(ReferenceTable::MAX_PERIODS);
         let mut rows = Vec::with_capacity(periods + 1);
         let row = |r: Result<JointReference<f64, N>, ModelError>| -> Row {
             let r = r?;

@@ -124,12 +124,24 @@ impl CoefficientSweep {
         index: u64,
         cancel: &AtomicBool,
     ) -> Result<SweepRun, ScenarioError> {
+        self.run_by(base, index, cancel, |sc| run_scenario_until::<T>(sc, || cancel.load(Ordering::Relaxed)))
+    }
+
+    /// Run `index`, its scenario run by `run`.
+    #[inline]
+    fn run_by(
+        &self,
+        base: &Scenario,
+        index: u64,
+        cancel: &AtomicBool,
+        run: impl FnOnce(&Scenario) -> Result<crate::run::Outcome, ScenarioError>,
+    ) -> Result<SweepRun, ScenarioError> {
         if cancel.load(Ordering::Relaxed) {
             return Err(ScenarioError::Interrupted);
         }
         let (draw, noise_seed) = self.plan(base, index);
         let sc = self.scenario(base, index)?;
-        let out = run_scenario_until::<T>(&sc, || cancel.load(Ordering::Relaxed))?;
+        let out = run(&sc)?;
         Ok(SweepRun { metrics: out.metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed })
     }
 
@@ -184,13 +196,7 @@ impl CoefficientSweep {
         table: Option<&ReferenceTable>,
         cancel: &AtomicBool,
     ) -> Result<SweepRun, ScenarioError> {
-        if cancel.load(Ordering::Relaxed) {
-            return Err(ScenarioError::Interrupted);
-        }
-        let (draw, noise_seed) = self.plan(base, index);
-        let sc = self.scenario(base, index)?;
-        let out = crate::replay::run_metrics(&sc, table, || cancel.load(Ordering::Relaxed))?;
-        Ok(SweepRun { metrics: out.metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed })
+        self.run_by(base, index, cancel, |sc| crate::replay::run_metrics(sc, table, || cancel.load(Ordering::Relaxed)))
     }
 }
 
