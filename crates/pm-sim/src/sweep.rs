@@ -147,7 +147,7 @@ impl CoefficientSweep {
 
     /// Runs `start, start + 1, …` into `out` in order, one after the other, until `cancel`
     /// is set. Allocation-free without `std`; with it, the path's references are recorded
-    /// once for all the runs ([`crate::replay`]; the same metrics to the bit).
+    /// once for all the runs (the `replay` module; the same metrics to the bit).
     pub fn run_into(
         &self,
         base: &Scenario,
