@@ -15,7 +15,7 @@ use std::sync::atomic::AtomicBool;
 
 use pm_sim::param_sweep::ParamSweep;
 use pm_sim::sweep::{CoefficientSweep, SweepRun};
-use pm_sim::{run_scenario, Scenario, ScenarioName};
+use pm_sim::{run_scenario, ControllerKind, Scenario, ScenarioName};
 use toml::Value;
 
 fn overrides(c: &mut Criterion) {
@@ -43,8 +43,12 @@ fn overrides(c: &mut Criterion) {
 
 fn replayed_references(c: &mut Criterion) {
     const RUNS: usize = 64;
-    for (name, label) in [(ScenarioName::Ch7Circle, "ch7-circle-smc"), (ScenarioName::Ch8Circle, "ch8-circle-ismc")] {
-        let base = Scenario::builtin(name);
+    let cases = [
+        (ScenarioName::Ch7Circle, ControllerKind::Smc, "ch7-circle-smc"),
+        (ScenarioName::Ch8Circle, ControllerKind::Ismc, "ch8-circle-ismc"),
+    ];
+    for (name, controller, label) in cases {
+        let base = Scenario::builtin(name).with_controller(controller).unwrap();
         let sw = CoefficientSweep::try_new(&base, 0.5, 0).unwrap();
         let cancel = AtomicBool::new(false);
         let live =
