@@ -210,6 +210,21 @@ fn wrong_types_are_one_line_errors_naming_the_key() {
     refused(set(ch7, "nonsense", Value::Float(1.0)), "unknown parameter `nonsense`");
 }
 
+/// A message that quotes what the user wrote stays one line when that holds a newline (a
+/// TOML `"\n"` escape in an unknown fault kind: a fuzz finding of `scenario_toml`).
+#[test]
+fn quoted_control_characters_stay_one_line() {
+    let text = format!(
+        "{}\n[[faults]]\nkind = \"s\\nsor-dropout\"\nstart = 0.5\nend = 0.8\n",
+        builtin(ScenarioName::Ch7Circle).to_toml()
+    );
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(!e.contains('\n'), "one line: {e:?}");
+    assert!(e.contains("unknown variant `s\\nsor-dropout`"), "the escape is shown: {e}");
+    let e = set(builtin(ScenarioName::Ch7Circle), "tab\tkey", Value::Float(1.0)).unwrap_err();
+    assert!(!e.contains('\t') && e.contains("tab\\tkey"), "{e:?}");
+}
+
 // ------------------------------------------------------------------------------------------
 // 6. Limits in the output's precision.
 

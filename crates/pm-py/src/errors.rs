@@ -15,9 +15,11 @@ pyo3::create_exception!(
      The message names the parameter."
 );
 
-/// A `PmctlError` with the given message.
+/// A `PmctlError` with the given message, on one line (control characters of a quoted
+/// name or value escaped).
 pub fn err(msg: impl Into<String>) -> PyErr {
-    PmctlError::new_err(msg.into())
+    let msg = msg.into();
+    PmctlError::new_err(pm_sim::config::one_line(&msg).into_owned())
 }
 
 /// A model error as a `PmctlError`.

@@ -22,6 +22,20 @@ def test_unknown_scenario_lists_the_builtins():
         pmctl.scenario_toml("nope")
 
 
+def test_messages_quoting_control_characters_stay_one_line():
+    # What the user wrote is quoted with its control characters escaped.
+    for call in [
+        lambda: pmctl.simulate("ch7\ncircle"),
+        lambda: pmctl.simulate("ch7-circle", controller="sm\nc"),
+        lambda: pmctl.simulate("ch7-circle", **{"bo\ngus": 1}),
+        lambda: pmctl.simulate("ch7-circle", faults=[{"kind": "s\nsor-dropout", "start": 0.5, "end": 0.8}]),
+    ]:
+        with pytest.raises(PmctlError) as info:
+            call()
+        message = str(info.value)
+        assert "\n" not in message and "\\n" in message, message
+
+
 def test_unknown_and_ambiguous_keys():
     with raises("unknown parameter `bogus`"):
         pmctl.simulate("ch7-circle", bogus=1)

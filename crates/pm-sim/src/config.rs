@@ -12,6 +12,7 @@
 
 extern crate std;
 
+use std::borrow::Cow;
 use std::format;
 use std::string::{String, ToString};
 use std::vec::Vec;
@@ -38,10 +39,27 @@ impl core::fmt::Display for ConfigError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             Self::Scenario(e) => write!(f, "{e}"),
-            Self::Parse(m) => f.write_str(m),
-            Self::Unknown(m) => f.write_str(m),
+            Self::Parse(m) | Self::Unknown(m) => f.write_str(&one_line(m)),
         }
     }
+}
+
+/// `message` on one line: its control characters written as escapes (`\n`). A message
+/// quotes what the user wrote (a name, a TOML value) and must stay one line all the same:
+/// the CLI prints it after `pmctl: error: `.
+pub fn one_line(message: &str) -> Cow<'_, str> {
+    if !message.chars().any(char::is_control) {
+        return Cow::Borrowed(message);
+    }
+    let mut out = String::with_capacity(message.len() + 8);
+    for c in message.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
 }
 
 impl std::error::Error for ConfigError {}
