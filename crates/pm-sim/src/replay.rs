@@ -38,7 +38,6 @@ pub struct ReferenceTable {
     rows: Vec<Row>,
     /// What it was recorded from.
     spec: ReferenceSpec,
-    sim_dt: f64,
 }
 
 impl ReferenceTable {
@@ -80,7 +79,7 @@ impl ReferenceTable {
 
     /// Whether the table holds `sc`'s reference: the same path specification and period.
     pub fn is_for(&self, sc: &Scenario) -> bool {
-        self.spec == sc.reference && self.sim_dt == sc.sim.dt
+        self.spec == sc.reference && self.dt == sc.sim.dt
     }
 
     /// Row `k` as a reference of `N` joints.
@@ -127,7 +126,7 @@ impl LoopVisitor<f64> for Record {
             rows.push(row(then));
             k += 2;
         }
-        Ok(ReferenceTable { dt, rows, spec: parts.scenario.reference, sim_dt: parts.scenario.sim.dt })
+        Ok(ReferenceTable { dt, rows, spec: parts.scenario.reference })
     }
 }
 
