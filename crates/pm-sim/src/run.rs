@@ -173,10 +173,11 @@ impl<T: Real> LoopVisitor<T> for Check {
 impl Scenario {
     /// Checks every parameter by building the plant, controller, reference, perturbation
     /// and heat drift once (in `f64` and `f32`: a value may fit one precision only), and that
-    /// an end-effector path stays reachable over the run.
+    /// an end-effector path stays reachable over the run. With `std`, the last paths found
+    /// reachable are remembered, so a scenario loaded again does not sample its path again.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         self.validate_parts()?;
-        Ok(self.check_path()?)
+        Ok(self.check_path_memoized()?)
     }
 
     /// [`Self::validate`] without the path's reachability (which samples the path).

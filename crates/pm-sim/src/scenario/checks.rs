@@ -161,4 +161,140 @@ impl Scenario {
         let horizon = self.sim.dt * (samples as f64) * (periods as f64 / samples as f64);
         Planar2Link::<f64>::default().check_path(&path, horizon, samples as u32)
     }
+
+    /// [`Self::check_path`], remembering the last paths found reachable: loading the same
+    /// scenario again (a script calling `simulate` in a loop, a tuner) does not sample its
+    /// path again. Without `std` (no lock to share a memo) it is `check_path`.
+    pub(crate) fn check_path_memoized(&self) -> Result<(), ModelError> {
+        #[cfg(feature = "std")]
+        if let ReferenceSpec::Path(p) = &self.reference {
+            let key = reachable::key(p, self.sim.dt, self.periods());
+            if reachable::contains(&key) {
+                return Ok(());
+            }
+            self.check_path()?;
+            reachable::insert(key);
+            return Ok(());
+        }
+        self.check_path()
+    }
+}
+
+/// The memo of [`Scenario::check_path_memoized`]: the exact inputs of the check (every bit of
+/// the path, the period and the number of periods; the arm's links are the fixed
+/// `Planar2Link::default()`) of the last paths that passed it. A failed check is not kept:
+/// its error is found again, at the first unreachable sample.
+#[cfg(feature = "std")]
+mod reachable {
+    extern crate std;
+    use std::sync::Mutex;
+
+    use pm_model::path::SinusoidalPath;
+
+    /// Paths kept; the oldest is forgotten first.
+    pub(super) const ENTRIES: usize = 16;
+
+    /// `center, amplitude, phase, drift` (2 each), `omega`, `dt` (bits), periods.
+    pub(super) type Key = [u64; 11];
+
+    /// The keys in a ring, and the slot the next one goes to.
+    static MEMO: Mutex<([Option<Key>; ENTRIES], usize)> = Mutex::new(([None; ENTRIES], 0));
+
+    pub(super) fn key(p: &SinusoidalPath<f64>, dt: f64, periods: usize) -> Key {
+        let [c, a, ph, d] = [p.center, p.amplitude, p.phase, p.drift].map(|v| v.map(f64::to_bits));
+        [c[0], c[1], a[0], a[1], ph[0], ph[1], d[0], d[1], p.omega.to_bits(), dt.to_bits(), periods as u64]
+    }
+
+    // A lock poisoned by a panic elsewhere still holds whole keys (each is written in one
+    // assignment): its contents are used as they are.
+    pub(super) fn contains(key: &Key) -> bool {
+        let memo = MEMO.lock().unwrap_or_else(|e| e.into_inner());
+        memo.0.contains(&Some(*key))
+    }
+
+    pub(super) fn insert(key: Key) {
+        let mut memo = MEMO.lock().unwrap_or_else(|e| e.into_inner());
+        if memo.0.contains(&Some(key)) {
+            return;
+        }
+        let at = memo.1;
+        memo.0[at] = Some(key);
+        memo.1 = (at + 1) % ENTRIES;
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+    use crate::scenario::ScenarioName;
+
+    /// The spline of figure 7.37 leaves the workspace between 5.5 s and 6 s.
+    fn spline(duration: f64) -> Scenario {
+        let mut sc = Scenario::builtin(ScenarioName::Ch7Spline);
+        sc.sim.duration = duration;
+        sc
+    }
+
+    #[test]
+    fn the_memo_keeps_reachable_paths_and_answers_as_the_check_does() {
+        let _one = serial();
+        for _ in 0..3 {
+            let ok = spline(5.5);
+            assert_eq!(ok.check_path_memoized(), ok.check_path());
+            assert!(reachable::contains(&reachable::key(
+                &SinusoidalPath::<f64>::spline_7_37(),
+                ok.sim.dt,
+                ok.periods()
+            )));
+            // The same path over a longer run is another key: it is checked, and fails.
+            let far = spline(6.0);
+            assert_eq!(far.check_path(), Err(ModelError::Unreachable("path")));
+            assert_eq!(far.check_path_memoized(), far.check_path());
+            assert!(!reachable::contains(&reachable::key(
+                &SinusoidalPath::<f64>::spline_7_37(),
+                far.sim.dt,
+                far.periods()
+            )));
+        }
+    }
+
+    #[test]
+    fn one_bit_of_the_path_is_another_key() {
+        let _one = serial();
+        let mut sc = spline(5.5);
+        assert!(sc.check_path_memoized().is_ok());
+        // Moved out of reach by a centre far away: unreachable despite the memo of the spline.
+        let ReferenceSpec::Path(p) = &mut sc.reference else { unreachable!("the spline is a path") };
+        p.center[0] = 5.0;
+        assert_eq!(sc.check_path_memoized(), Err(ModelError::Unreachable("path")));
+        // And one bit changed gives another key.
+        let base = SinusoidalPath::<f64>::spline_7_37();
+        let mut nudged = base;
+        nudged.omega = f64::from_bits(base.omega.to_bits() + 1);
+        assert_ne!(reachable::key(&base, 0.01, 550), reachable::key(&nudged, 0.01, 550));
+        assert_ne!(reachable::key(&base, 0.01, 550), reachable::key(&base, 0.01, 551));
+    }
+
+    #[test]
+    fn the_memo_forgets_the_oldest_path_first() {
+        let _one = serial();
+        let base = SinusoidalPath::<f64>::spline_7_37();
+        let keys: std::vec::Vec<_> =
+            (0..=ENTRIES_FOR_TEST as u64).map(|i| reachable::key(&base, 0.01, 1_000_000 + i as usize)).collect();
+        for k in &keys {
+            reachable::insert(*k);
+        }
+        assert!(reachable::contains(keys.last().expect("keys")));
+        assert!(!reachable::contains(&keys[0]), "{} newer keys pushed the first out", ENTRIES_FOR_TEST);
+    }
+
+    extern crate std;
+    const ENTRIES_FOR_TEST: usize = reachable::ENTRIES;
+
+    /// The memo is one per process and these tests read what they wrote: one at a time.
+    static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+    fn serial() -> std::sync::MutexGuard<'static, ()> {
+        SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+    }
 }
