@@ -25,7 +25,7 @@ use crate::rig::{IdealRig, RigModel};
 
 /// Everything known about one control period; `O` is the controller's output type.
 #[derive(Copy, Clone, Debug)]
-pub struct StepRecord<T: Real, const N: usize, const M: usize, O> {
+pub struct StepRecord<'a, T: Real, const N: usize, const M: usize, O> {
     /// Period index `k`.
     pub k: usize,
     /// Time `t_k` (s).
@@ -36,8 +36,10 @@ pub struct StepRecord<T: Real, const N: usize, const M: usize, O> {
     pub measured: JointState<T, N>,
     /// Reference at `t_k` (the last good one if `reference_fault`).
     pub reference: JointReference<T, N>,
-    /// The controller's output, applied over the period.
-    pub output: O,
+    /// The controller's output, applied over the period. Borrowed from where the step
+    /// returned it: a record holding it by value made the loop copy it there (136 bytes in
+    /// `f64`, a `memcpy` call each period).
+    pub output: &'a O,
     /// The perturbation `N_k` added to `θ̈` over the period.
     pub perturbation: SVector<T, N>,
     /// Which joints were on an end stop at `t_k`.
@@ -194,14 +196,14 @@ where
             rig.begin(k);
             rig.measure(&x)
         };
-        // The record is built around the step's output, so the output is not copied into it.
+        let output = controller.step(&mut cstate, &measured, &r);
         let mut rec = StepRecord {
             k,
             t,
             state: x,
             measured,
             reference: r,
-            output: controller.step(&mut cstate, &measured, &r),
+            output: &output,
             perturbation: SVector::zeros(),
             at_stop,
             reference_fault,
