@@ -113,8 +113,7 @@ fn f<T: Real>(x: T) -> f64 {
 
 impl<T: Real, const N: usize, const M: usize, O: Diagnostics<T, N, M>> Sink<T, N, M, O> for Recorder<'_, T> {
     // Always inlined into the loop: the row is stored from the registers the step left its
-    // values in; called out of line, the period's record is first built in memory (and the
-    // controller's output copied into it).
+    // values in; called out of line, the period's record is first built in memory.
     #[inline(always)]
     fn record(&mut self, r: &StepRecord<T, N, M, O>) {
         let k = r.k;

@@ -225,6 +225,8 @@ mod reachable {
 
 #[cfg(all(test, feature = "std"))]
 mod tests {
+    extern crate std;
+
     use super::*;
     use crate::scenario::ScenarioName;
 
@@ -280,16 +282,13 @@ mod tests {
         let _one = serial();
         let base = SinusoidalPath::<f64>::spline_7_37();
         let keys: std::vec::Vec<_> =
-            (0..=ENTRIES_FOR_TEST as u64).map(|i| reachable::key(&base, 0.01, 1_000_000 + i as usize)).collect();
+            (0..=reachable::ENTRIES as u64).map(|i| reachable::key(&base, 0.01, 1_000_000 + i as usize)).collect();
         for k in &keys {
             reachable::insert(*k);
         }
         assert!(reachable::contains(keys.last().expect("keys")));
-        assert!(!reachable::contains(&keys[0]), "{} newer keys pushed the first out", ENTRIES_FOR_TEST);
+        assert!(!reachable::contains(&keys[0]), "{} newer keys pushed the first out", reachable::ENTRIES);
     }
-
-    extern crate std;
-    const ENTRIES_FOR_TEST: usize = reachable::ENTRIES;
 
     /// The memo is one per process and these tests read what they wrote: one at a time.
     static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
