@@ -107,15 +107,14 @@ macro_rules! lanes {
     };
 }
 
-/// `trig::sin_cos_direct_f32`, its constants and order of operations.
+/// `trig::sin_cos_direct_f32`: its constants, its order of operations.
 #[inline(always)]
 fn sin_cos_f32<V: Lanes<S = f32>>(x: V) -> (V, V) {
-    const P: [f32; 4] = [-0.166_666_66, 0.008_333_242, -0.000_198_227_4, 2.634_756_4e-6];
-    const Q: [f32; 4] = [0.041_666_668, -0.001_388_881_2, 2.478_608_3e-5, -2.654_606_7e-7];
+    use pm_model::trig::{DIRECT_COS_Q_F32 as Q, DIRECT_SIN_P_F32 as P, PI_LO_F32};
     let c = V::splat;
     let folded = x.abs().gt(c(core::f32::consts::FRAC_PI_2));
     // The sign of x on (π − |x|) + π_lo: a negation where x < 0 flips the same bit.
-    let v = (c(core::f32::consts::PI) - x.abs()) + c(-8.742_278e-8);
+    let v = (c(core::f32::consts::PI) - x.abs()) + c(PI_LO_F32);
     let r = folded.select(x.lt(c(0.0)).select(-v, v), x);
     let z = r * r;
     let z2 = z * z;
@@ -128,32 +127,13 @@ fn sin_cos_f32<V: Lanes<S = f32>>(x: V) -> (V, V) {
     (s, folded.select(-cos, cos))
 }
 
-/// `trig::sin_cos_direct_f64`, its constants and order of operations.
+/// `trig::sin_cos_direct_f64`: its constants, its order of operations.
 #[inline(always)]
 fn sin_cos_f64<V: Lanes<S = f64>>(x: V) -> (V, V) {
-    const P: [f64; 8] = [
-        -0.166_666_666_666_666_66,
-        0.008_333_333_333_333_316,
-        -0.000_198_412_698_412_549_74,
-        2.755_731_921_916_323_4e-6,
-        -2.505_210_761_699_618_2e-8,
-        1.605_897_731_246_408_7e-10,
-        -7.643_970_296_798_572e-13,
-        2.731_444_766_986_399_5e-15,
-    ];
-    const Q: [f64; 8] = [
-        0.041_666_666_666_666_664,
-        -0.001_388_888_888_888_888,
-        2.480_158_730_157_985e-5,
-        -2.755_731_922_156_956_3e-7,
-        2.087_675_660_287_546_3e-9,
-        -1.147_071_227_274_946_6e-11,
-        4.777_877_925_245_845_3e-14,
-        -1.521_863_836_924_357_3e-16,
-    ];
+    use pm_model::trig::{DIRECT_COS_Q as Q, DIRECT_SIN_P as P, PI_LO};
     let c = V::splat;
     let folded = x.abs().gt(c(core::f64::consts::FRAC_PI_2));
-    let v = (c(core::f64::consts::PI) - x.abs()) + c(1.224_646_799_147_353_207_17e-16);
+    let v = (c(core::f64::consts::PI) - x.abs()) + c(PI_LO);
     let r = folded.select(x.lt(c(0.0)).select(-v, v), x);
     let z = r * r;
     let z2 = z * z;
@@ -215,6 +195,31 @@ impl<V: Lanes> Body<V> {
 struct State<V> {
     q: [V; 2],
     w: [V; 2],
+}
+
+impl<V: Lanes> State<V> {
+    /// Lane `i` from `x(i)`.
+    fn gather(x: impl Fn(usize) -> JointState<V::S, 2>) -> Self {
+        Self {
+            q: [V::from_fn(|i| x(i).position[0]), V::from_fn(|i| x(i).position[1])],
+            w: [V::from_fn(|i| x(i).velocity[0]), V::from_fn(|i| x(i).velocity[1])],
+        }
+    }
+
+    /// Each lane's state.
+    fn scatter(&self) -> Vec<JointState<V::S, 2>> {
+        (0..V::L)
+            .map(|i| {
+                let (q, w) = (&self.q, &self.w);
+                JointState::new(Vector2::new(q[0].lane(i), q[1].lane(i)), Vector2::new(w[0].lane(i), w[1].lane(i)))
+            })
+            .collect()
+    }
+
+    /// The lanes whose state is finite.
+    fn finite(&self) -> V {
+        self.q[0].finite().and(self.q[1].finite()).and(self.w[0].finite()).and(self.w[1].finite())
+    }
 }
 
 /// What a period holds for every lane: pressures, deflation masks, perturbation.
@@ -393,7 +398,7 @@ impl<V: Lanes> SmcLanes<V> {
         let rv = |v: V::S| V::splat(v);
         // input_faults: the reference is the same in every lane (and finite: checked when
         // recorded); a lane with a non-finite measurement holds its command.
-        let measured_ok = x.q[0].finite().and(x.q[1].finite()).and(x.w[0].finite()).and(x.w[1].finite());
+        let measured_ok = x.finite();
         let e = [x.q[0] - rv(r.position[0]), x.q[1] - rv(r.position[1])];
         let ed = [x.w[0] - rv(r.velocity[0]), x.w[1] - rv(r.velocity[1])];
         let s = [ed[0] + self.lambda * e[0], ed[1] + self.lambda * e[1]];
@@ -547,23 +552,12 @@ impl<V: Lanes> Runs<V> {
 
     /// The `L` runs together in lanes.
     pub fn lanes(&self) -> Vec<JointState<V::S, 2>> {
-        let s = &self.starts;
-        let mut x = State {
-            q: [V::from_fn(|i| s[i].position[0]), V::from_fn(|i| s[i].position[1])],
-            w: [V::from_fn(|i| s[i].velocity[0]), V::from_fn(|i| s[i].velocity[1])],
-        };
+        let mut x = State::gather(|i| self.starts[i]);
         let (b, dt) = (black_box(&self.body), V::splat(self.dt));
         for held in black_box(&self.held_lanes) {
             advance(b, &self.coefficients, &mut x, held, dt);
         }
-        (0..V::L)
-            .map(|i| {
-                JointState::new(
-                    Vector2::new(x.q[0].lane(i), x.q[1].lane(i)),
-                    Vector2::new(x.w[0].lane(i), x.w[1].lane(i)),
-                )
-            })
-            .collect()
+        x.scatter()
     }
 }
 
@@ -637,10 +631,7 @@ impl<V: Lanes> LoopRuns<V> {
     pub fn lanes(&self) -> Vec<JointState<V::S, 2>> {
         let v = V::splat;
         let (zero, dt) = (v(V::S::lit(0.0)), v(self.dt));
-        let mut x = State {
-            q: [v(self.x0.position[0]), v(self.x0.position[1])],
-            w: [v(self.x0.velocity[0]), v(self.x0.velocity[1])],
-        };
+        let mut x = State::gather(|_| self.x0);
         let p0 = self.smc.p0;
         let mut memory = Memory { command: [zero; 2], pressures: p0, deflating: [zero.lt(zero); 4], started: false };
         let mut deflating = [zero.lt(zero); 4];
@@ -655,18 +646,10 @@ impl<V: Lanes> LoopRuns<V> {
             advance(black_box(&self.body), &self.coefficients, &mut x, &held, dt);
             // closed_loop::run stops a run whose state is not finite; a lane loop keeps the
             // others going and remembers which stopped.
-            let fine = x.q[0].finite().and(x.q[1].finite()).and(x.w[0].finite()).and(x.w[1].finite());
-            diverged = diverged.or(zero.le(zero).and_not(fine));
+            diverged = diverged.or(zero.le(zero).and_not(x.finite()));
         }
         black_box(diverged);
-        (0..V::L)
-            .map(|i| {
-                JointState::new(
-                    Vector2::new(x.q[0].lane(i), x.q[1].lane(i)),
-                    Vector2::new(x.w[0].lane(i), x.w[1].lane(i)),
-                )
-            })
-            .collect()
+        x.scatter()
     }
 }
 

@@ -73,8 +73,10 @@ fn kernel_cos_f64(z: f64) -> f64 {
 pub const SIN_COS_DIRECT_RANGE: f64 = 3.0 * core::f64::consts::FRAC_PI_2;
 
 /// The direct path's sine polynomial: `sin r = r + r·z·P(z)`, `z = r²`, on `[−π/2, π/2]`
-/// (minimax, fitted for this module with mpmath, degree 17, fit error 1.3e-18).
-const DIRECT_SIN_P: [f64; 8] = [
+/// (minimax, fitted for this module with mpmath, degree 17, fit error 1.3e-18). Public, with
+/// the others of the direct path, for implementations of the same path in other forms (the
+/// SIMD lanes of `benches/common/lanes.rs`), so that they cannot drift from this one.
+pub const DIRECT_SIN_P: [f64; 8] = [
     -0.166_666_666_666_666_66,
     0.008_333_333_333_333_316,
     -0.000_198_412_698_412_549_74,
@@ -86,7 +88,7 @@ const DIRECT_SIN_P: [f64; 8] = [
 ];
 
 /// The direct path's cosine polynomial: `cos r = 1 − z/2 + z²·Q(z)` (degree 18, fit error 1e-19).
-const DIRECT_COS_Q: [f64; 8] = [
+pub const DIRECT_COS_Q: [f64; 8] = [
     0.041_666_666_666_666_664,
     -0.001_388_888_888_888_888,
     2.480_158_730_157_985e-5,
@@ -248,13 +250,19 @@ const PIO2_2_F32: f32 = 4.837_512_969_970_703_125e-4;
 const PIO2_3_F32: f32 = 7.549_789_954_891_882e-8;
 const ROUND_F32: f32 = 12_582_912.0;
 
+/// The `f32` direct path's sine polynomial (degree 9, fit error 2.7e-8), as [`DIRECT_SIN_P`].
+pub const DIRECT_SIN_P_F32: [f32; 4] = [-0.166_666_66, 0.008_333_242, -0.000_198_227_4, 2.634_756_4e-6];
+/// The `f32` direct path's cosine polynomial (degree 10, fit error 3.6e-9), as [`DIRECT_COS_Q`].
+pub const DIRECT_COS_Q_F32: [f32; 4] = [0.041_666_668, -0.001_388_881_2, 2.478_608_3e-5, -2.654_606_7e-7];
+/// `π − core::f32::consts::PI`, rounded to `f32`.
+pub const PI_LO_F32: f32 = -8.742_278e-8;
+
 /// The `f32` direct path for `|x| ≤ 3π/2`, as [`sin_cos_direct_f64`] with degree 9 and 10
 /// (fit error 2.7e-8 and 3.6e-9).
 #[inline(always)]
 fn sin_cos_direct_f32(x: f32) -> (f32, f32) {
-    const P: [f32; 4] = [-0.166_666_66, 0.008_333_242, -0.000_198_227_4, 2.634_756_4e-6];
-    const Q: [f32; 4] = [0.041_666_668, -0.001_388_881_2, 2.478_608_3e-5, -2.654_606_7e-7];
-    const PI_LO_F32: f32 = -8.742_278e-8;
+    const P: [f32; 4] = DIRECT_SIN_P_F32;
+    const Q: [f32; 4] = DIRECT_COS_Q_F32;
     let folded = x.abs() > core::f32::consts::FRAC_PI_2;
     let r = if folded {
         f32::from_bits(((core::f32::consts::PI - x.abs()) + PI_LO_F32).to_bits() ^ (x.to_bits() & (1 << 31)))
@@ -312,7 +320,8 @@ const PIO4_LO: f64 = 3.061_616_997_868_383_017_93e-17;
 const PIO2_HI: f64 = core::f64::consts::FRAC_PI_2;
 const PIO2_LO: f64 = 6.123_233_995_736_766_035_87e-17;
 const PI_HI: f64 = core::f64::consts::PI;
-const PI_LO: f64 = 1.224_646_799_147_353_207_17e-16;
+/// `π − PI_HI` (`PI_HI` is `core::f64::consts::PI`): what the folds `x ↦ ±π − x` add back.
+pub const PI_LO: f64 = 1.224_646_799_147_353_207_17e-16;
 
 /// `atan u` for `|u| ≤ 7/16` (fdlibm's polynomial, split into odd and even chains).
 #[inline(always)]
