@@ -237,16 +237,23 @@ impl<T: Real> PressureLimits<T> {
         Self { min: T::zero(), max: T::infinity() }
     }
 
-    /// `p` clamped into the limits (NaN goes to `min`).
+    /// `p` clamped into the limits (NaN goes to `min`). Always finite: under an unbounded
+    /// `max = +∞` a set point that overflowed to `+∞` (the saturation-aware shift of a huge
+    /// command) goes to the largest finite pressure of `T`.
     #[inline]
     pub fn clamp(&self, p: T) -> T {
-        clamp(p, self.min, self.max)
+        let c = clamp(p, self.min, self.max);
+        if c < T::infinity() {
+            c
+        } else {
+            T::lit_down(f64::MAX)
+        }
     }
 
-    /// `true` if `p` is strictly inside neither bound, i.e. clamping changes it.
+    /// `true` if `p` is strictly inside neither bound or infinite, i.e. clamping changes it.
     #[inline]
     pub fn saturates(&self, p: T) -> bool {
-        !(p >= self.min && p <= self.max)
+        !(p >= self.min && p <= self.max && p < T::infinity())
     }
 }
 
