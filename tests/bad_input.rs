@@ -296,15 +296,12 @@ fn a_pair_allocates_finite_pressures_under_an_infinite_limit() {
 /// Found by the `controller_step` fuzz target: under an infinite upper limit, the
 /// saturation-aware allocation of a huge finite command (the ISMC on a reference velocity
 /// of 1.3e306) shifted the unsaturated muscle's set point by the gain ratio past f64::MAX,
-/// and the clamp let the +∞ through. A clamped pressure is now finite in every precision,
-/// and a set point clamping changed is flagged.
+/// and the clamp let the +∞ through. An overflowed shift is now the largest finite pressure
+/// of the precision, flagged as saturated.
 #[test]
 fn a_saturation_aware_shift_stays_finite_under_an_infinite_limit() {
     let open = PressureLimits::<f64>::non_negative();
-    assert_eq!(open.clamp(f64::INFINITY), f64::MAX);
-    assert!(open.saturates(f64::INFINITY) && !open.saturates(f64::MAX));
     let open32 = PressureLimits::<f32>::non_negative();
-    assert_eq!(open32.clamp(f32::INFINITY), f32::MAX);
     let pair = AntagonisticPair::try_new(344.7, 344.7, open).unwrap();
     let pair32 = AntagonisticPair::<f32>::try_new(344.7, 344.7, open32).unwrap();
     // The antagonist clamps at 0; the agonist is shifted by 2× what it lost: past f64::MAX.
@@ -312,9 +309,11 @@ fn a_saturation_aware_shift_stays_finite_under_an_infinite_limit() {
         let p = pair.allocate_holding_torque(dp, 1.0, 2.0);
         assert!(p.agonist.is_finite() && p.antagonist.is_finite(), "{p:?}");
         assert!(p.agonist_saturated && p.antagonist_saturated, "{p:?}");
+        assert!(p.agonist == f64::MAX || p.antagonist == f64::MAX, "{p:?}");
         let p = pair32.allocate_holding_torque(dp32, 1.0, 2.0);
         assert!(p.agonist.is_finite() && p.antagonist.is_finite(), "{p:?}");
         assert!(p.agonist_saturated && p.antagonist_saturated, "{p:?}");
+        assert!(p.agonist == f32::MAX || p.antagonist == f32::MAX, "{p:?}");
     }
 }
 

@@ -237,23 +237,31 @@ impl<T: Real> PressureLimits<T> {
         Self { min: T::zero(), max: T::infinity() }
     }
 
-    /// `p` clamped into the limits (NaN goes to `min`). Always finite: under an unbounded
-    /// `max = +∞` a set point that overflowed to `+∞` (the saturation-aware shift of a huge
-    /// command) goes to the largest finite pressure of `T`.
+    /// `p` clamped into the limits (NaN goes to `min`).
     #[inline]
     pub fn clamp(&self, p: T) -> T {
-        let c = clamp(p, self.min, self.max);
-        if c < T::infinity() {
-            c
-        } else {
-            T::lit_down(f64::MAX)
-        }
+        clamp(p, self.min, self.max)
     }
 
-    /// `true` if `p` is strictly inside neither bound or infinite, i.e. clamping changes it.
+    /// `true` if `p` is strictly inside neither bound, i.e. clamping changes it.
     #[inline]
     pub fn saturates(&self, p: T) -> bool {
-        !(p >= self.min && p <= self.max && p < T::infinity())
+        !(p >= self.min && p <= self.max)
+    }
+}
+
+/// A shifted set point of [`AntagonisticPair::allocate_holding_torque`], and whether it
+/// overflowed: the gain ratio times a huge command can pass the largest finite pressure,
+/// and under `max = +∞` the clamp would let the `+∞` through. An overflow is the largest
+/// finite pressure of `T`, flagged as saturated. Only this path can overflow (`P0 ± Δp`
+/// cannot: nominal pressures are at most 10⁹ kPa), so the clamp itself stays as cheap as
+/// it was on every pressure of every step.
+#[inline]
+fn finite_shift<T: Real>(p: T) -> (T, bool) {
+    if p < T::infinity() {
+        (p, false)
+    } else {
+        (T::lit_down(f64::MAX), true)
     }
 }
 
@@ -342,12 +350,12 @@ impl<T: Real> AntagonisticPair<T> {
         let (a_sat, b_sat) = (self.limits.saturates(a), self.limits.saturates(b));
         let (a, b, a_sat, b_sat) = match (a_sat, b_sat) {
             (false, true) => {
-                let shifted = a + antagonist_gain / agonist_gain * (self.limits.clamp(b) - b);
-                (shifted, b, self.limits.saturates(shifted), true)
+                let (shifted, over) = finite_shift(a + antagonist_gain / agonist_gain * (self.limits.clamp(b) - b));
+                (shifted, b, over || self.limits.saturates(shifted), true)
             }
             (true, false) => {
-                let shifted = b + agonist_gain / antagonist_gain * (self.limits.clamp(a) - a);
-                (a, shifted, true, self.limits.saturates(shifted))
+                let (shifted, over) = finite_shift(b + agonist_gain / antagonist_gain * (self.limits.clamp(a) - a));
+                (a, shifted, true, over || self.limits.saturates(shifted))
             }
             _ => (a, b, a_sat, b_sat),
         };
