@@ -3,7 +3,9 @@
 //! precompiled tape of `ParamSweep::scenario`, beside one 5 s run for scale; and 64 runs of
 //! a coefficient sweep one thread, each run computing its own references (`live`, the
 //! baseline) against the sweep's references recorded once and replayed (`replayed`,
-//! `pm_sim::replay`; the same metrics to the bit, asserted before timing).
+//! `pm_sim::replay`), and, where the SIMD lanes cover the scenario (the chapter 7 SMC),
+//! several runs stepped at once (`lanes-f64`; `scalar-f32` against `lanes-f32` in single
+//! precision; `pm_sim::lanes`). The same metrics to the bit, asserted before timing.
 //!
 //! `cargo bench --bench sweeps`.
 #![allow(missing_docs)]
@@ -14,7 +16,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::sync::atomic::AtomicBool;
 
 use pm_sim::param_sweep::ParamSweep;
-use pm_sim::sweep::{CoefficientSweep, SweepRun};
+use pm_sim::sweep::{CoefficientSweep, Precision, SweepRun};
 use pm_sim::{run_scenario, ControllerKind, Scenario, ScenarioName};
 use toml::Value;
 
@@ -50,17 +52,31 @@ fn replayed_references(c: &mut Criterion) {
     for (name, controller, label) in cases {
         let base = Scenario::builtin(name).with_controller(controller).unwrap();
         let sw = CoefficientSweep::try_new(&base, 0.5, 0).unwrap();
+        let scalar = sw.with_lanes(false);
         let cancel = AtomicBool::new(false);
         let live =
             || -> Vec<SweepRun> { (0..RUNS as u64).map(|i| sw.run_until::<f64>(&base, i, &cancel).unwrap()).collect() };
+        let metrics = |out: &[SweepRun]| -> Vec<String> { out.iter().map(|r| format!("{:?}", r.metrics)).collect() };
         let mut out = live();
-        let want: Vec<String> = out.iter().map(|r| format!("{:?}", r.metrics)).collect();
-        sw.run_into(&base, 0, &mut out, &cancel).unwrap();
-        assert_eq!(want, out.iter().map(|r| format!("{:?}", r.metrics)).collect::<Vec<_>>());
+        let want = metrics(&out);
         let mut g = c.benchmark_group(format!("sweep/{RUNS}-runs-5s/{label}"));
         g.sample_size(20);
         g.bench_function("live", |b| b.iter(|| black_box(live())));
-        g.bench_function("replayed", |b| b.iter(|| sw.run_into(black_box(&base), 0, &mut out, &cancel).unwrap()));
+        let mut timed = |g: &mut criterion::BenchmarkGroup<_>, id: &str, sw: CoefficientSweep, want: &[String]| {
+            sw.run_into(&base, 0, &mut out, &cancel).unwrap();
+            assert_eq!(want, metrics(&out), "{label} {id}");
+            g.bench_function(id, |b| b.iter(|| sw.run_into(black_box(&base), 0, &mut out, &cancel).unwrap()));
+        };
+        timed(&mut g, "replayed", scalar, &want);
+        if pm_sim::lanes::runs::LaneLoop::<pm_sim::sweep::LanesF64>::for_scenario(&base).is_some() {
+            timed(&mut g, "lanes-f64", sw, &want);
+            let single = scalar.with_precision(Precision::F32);
+            let mut want32 = live();
+            single.run_into(&base, 0, &mut want32, &cancel).unwrap();
+            let want32 = metrics(&want32);
+            timed(&mut g, "scalar-f32", single, &want32);
+            timed(&mut g, "lanes-f32", single.with_lanes(true), &want32);
+        }
         g.finish();
     }
 }

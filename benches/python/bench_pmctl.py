@@ -20,7 +20,8 @@ inverse kinematics every period, 10 ms, one RK4 step per period, end stops, 500 
    period's record copied into NumPy arrays, the Result object);
 5. ``pmctl.sweep`` of ``--sweep-n`` (10 000) runs of 5 s, with RAYON_NUM_THREADS=1 and
    =2 (a subprocess each, since rayon's pool is fixed at the first sweep), for the
-   scaling with cores; "ch7-circle" under SMC and the built-in "ch8-circle" (ISMC).
+   scaling with cores; "ch7-circle" under SMC in f64 and in f32 (both in SIMD lanes,
+   ``pm_sim::lanes``) and the built-in "ch8-circle" (ISMC, one run at a time).
 
 6. the 60 s ISMC case (issue #10, item 6): ``pmctl.simulate("ch8-circle",
    controller="ismc", noise_dbw=float("-inf"), duration=60.0)`` with its full record,
@@ -82,6 +83,8 @@ TARGET_5S_US = 150.0
 TARGET_SIMULATE_FACTOR = 1.3
 TARGET_SIMULATE_PLUS_US = 30.0
 TARGET_SWEEP_S = 1.5
+# Issue #12, item 6: 10,000 × 5 s on 2 cores by stepping runs in SIMD lanes.
+TARGET_LANES_SWEEP_S = 0.25
 # Issue #10, item 6: the 60 s ISMC case.
 ISMC_PERIODS = 6000
 TARGET_RECORD_OVER_LOOP = 1.15
@@ -116,10 +119,11 @@ def rust_loop(cargo, target_dir, repeat):
 SWEEP_CHILD = r"""
 import json, sys, time
 import pmctl
-scenario, controller, n = sys.argv[1], sys.argv[2] or None, int(sys.argv[3])
-pmctl.sweep(scenario, 64, spread=0.5, seed=1, controller=controller, progress=False)  # warm-up, pool start
+scenario, controller, n, precision = sys.argv[1], sys.argv[2] or None, int(sys.argv[3]), sys.argv[4]
+kw = dict(spread=0.5, controller=controller, progress=False, precision=precision)
+pmctl.sweep(scenario, 64, seed=1, **kw)  # warm-up, pool start
 t0 = time.perf_counter()
-r = pmctl.sweep(scenario, n, spread=0.5, seed=0, controller=controller, progress=False)
+r = pmctl.sweep(scenario, n, seed=0, **kw)
 dt = time.perf_counter() - t0
 print(json.dumps({"seconds": dt, "n": n, "diverged": int(r.metrics["diverged"].sum()),
                   "worst_max_error": r.worst_metrics["max_error"]}))
@@ -131,9 +135,9 @@ def all_cpus():
         os.sched_setaffinity(0, range(os.cpu_count() or 1))
 
 
-def sweep(scenario, controller, n, threads):
+def sweep(scenario, controller, n, threads, precision="f64"):
     env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
-    out = subprocess.run([sys.executable, "-c", SWEEP_CHILD, scenario, controller or "", str(n)],
+    out = subprocess.run([sys.executable, "-c", SWEEP_CHILD, scenario, controller or "", str(n), precision],
                          env=env, check=True, capture_output=True, text=True, preexec_fn=all_cpus).stdout
     return json.loads(out.strip().splitlines()[-1])
 
@@ -305,10 +309,12 @@ def main(argv=None):
     if pmctl is not None and not args.skip_sweep:
         sw = {}
         for _ in range(args.sweep_rounds):
-            for scenario, controller in (("ch7-circle", "smc"), ("ch8-circle", None)):
+            for scenario, controller, precision in (("ch7-circle", "smc", "f64"), ("ch7-circle", "smc", "f32"),
+                                                    ("ch8-circle", None, "f64")):
                 for threads in (1, 2):
-                    key = f"{scenario}/{controller or 'default'}/{threads}"
-                    sw.setdefault(key, []).append(sweep(scenario, controller, args.sweep_n, threads))
+                    tag = "" if precision == "f64" else f"-{precision}"
+                    key = f"{scenario}/{controller or 'default'}{tag}/{threads}"
+                    sw.setdefault(key, []).append(sweep(scenario, controller, args.sweep_n, threads, precision))
         res["pmctl_sweep"] = {
             key: {"seconds": statistics.median(d["seconds"] for d in runs), "n": runs[0]["n"],
                   "diverged": runs[0]["diverged"], "rounds": [d["seconds"] for d in runs]}
@@ -356,10 +362,16 @@ def main(argv=None):
             rounds = ", ".join(f"{x:.3f}" for x in d["rounds"])
             print(f"  {key:<28} {d['seconds']:7.3f} s   {d['seconds'] / d['n'] * 1e6:7.1f} us/run   "
                   f"diverged {d['diverged']}   (rounds: {rounds} s)")
-        for sc in ("ch7-circle/smc", "ch8-circle/default"):
+        for sc in ("ch7-circle/smc", "ch7-circle/smc-f32", "ch8-circle/default"):
             one, two = res["pmctl_sweep"][f"{sc}/1"]["seconds"], res["pmctl_sweep"][f"{sc}/2"]["seconds"]
             check(f"sweep {sc} on 2 cores [s]", two, f"< {TARGET_SWEEP_S}", two < TARGET_SWEEP_S)
             check(f"sweep {sc} scaling 1 -> 2 threads", one / two, "~2 (info)", True)
+        lanes = res["pmctl_sweep"]["ch7-circle/smc/2"]["seconds"]
+        check("sweep ch7-circle/smc (SIMD lanes) on 2 cores [s] (#12.6)", lanes, f"< {TARGET_LANES_SWEEP_S}",
+              lanes < TARGET_LANES_SWEEP_S)
+        lanes32 = res["pmctl_sweep"]["ch7-circle/smc-f32/2"]["seconds"]
+        check("sweep ch7-circle/smc-f32 (SIMD lanes) on 2 cores [s] (#12.6)", lanes32, f"< {TARGET_LANES_SWEEP_S}",
+              lanes32 < TARGET_LANES_SWEEP_S)
     if ismc is not None:
         report_ismc_60s(ismc, check)
     print_checks()

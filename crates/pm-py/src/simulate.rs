@@ -7,7 +7,7 @@ use numpy::{PyArray2, PyArrayMethods};
 use pm_sim::config::ConfigError;
 use pm_sim::metrics::{MetricKind, MetricValue, Metrics};
 use pm_sim::record::{Buffer, Group, Kind, Layout, COLUMNS};
-use pm_sim::sweep::SweepRun;
+use pm_sim::sweep::{Precision, SweepRun};
 use pm_sim::{ControllerKind, Outcome, PlantKind, Scenario, ScenarioError, ScenarioName};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
@@ -95,13 +95,8 @@ impl LoadedScenario {
     }
 }
 
-#[derive(Copy, Clone)]
-enum Precision {
-    F64,
-    F32,
-}
-
-fn precision(p: &str) -> PyResult<Precision> {
+/// A precision by name (`"f64"`, `"f32"`).
+pub(crate) fn precision(p: &str) -> PyResult<Precision> {
     match p {
         "f64" | "float64" => Ok(Precision::F64),
         "f32" | "float32" => Ok(Precision::F32),
@@ -450,8 +445,8 @@ impl LoadedScenario {
     /// Returns `{"metrics": {key: array}, "coefficients": (count, sets, 8), "ranking":
     /// (count,), "draw": (count,) (−1 for the scenario's plant), "noise_seed": (count,)}`;
     /// the worst run has the largest ranking ([`Metrics::ranking_error`]: diverged runs
-    /// `+∞`, empty windows the largest finite float).
-    #[pyo3(signature = (spread, seed, start, count, noise_seeds=1, include_base=false))]
+    /// `+∞`, empty windows the largest finite float). `precision` `"f64"` or `"f32"`.
+    #[pyo3(signature = (spread, seed, start, count, noise_seeds=1, include_base=false, precision="f64"))]
     #[allow(clippy::too_many_arguments)]
     fn sweep<'py>(
         &self,
@@ -462,8 +457,20 @@ impl LoadedScenario {
         count: u64,
         noise_seeds: u64,
         include_base: bool,
+        precision: &str,
     ) -> PyResult<Bound<'py, PyDict>> {
-        crate::sweeps::coefficient_chunk(py, &self.sc, spread, seed, start, count, None, noise_seeds, include_base)
+        crate::sweeps::coefficient_chunk(
+            py,
+            &self.sc,
+            spread,
+            seed,
+            start,
+            count,
+            None,
+            noise_seeds,
+            include_base,
+            precision,
+        )
     }
 
     /// Pickled as its TOML text (Dask ships it to workers that way); unpickling reads it back

@@ -117,7 +117,8 @@ fn count(start: u64, count: u64) -> PyResult<usize> {
 /// One chunk of the coefficient sweep, `count` runs from `start`, on `threads` threads
 /// (`1`: this call's thread only, as a Dask worker thread runs it; `None`: every core). Run
 /// `i` is plant `i / noise_seeds` under `sim.seed + i % noise_seeds`; with `include_base`
-/// plant 0 is the scenario's own and plant `p ≥ 1` draw `p − 1`.
+/// plant 0 is the scenario's own and plant `p ≥ 1` draw `p − 1`. Runs in `precision`
+/// (`"f64"`, `"f32"`), several at once in SIMD lanes where they cover the scenario.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn coefficient_chunk<'py>(
     py: Python<'py>,
@@ -129,8 +130,10 @@ pub(crate) fn coefficient_chunk<'py>(
     threads: Option<usize>,
     noise_seeds: u64,
     include_base: bool,
+    precision: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let sweep = sweep_plan(base, spread, seed, noise_seeds, include_base)?;
+    let precision = crate::simulate::precision(precision)?;
+    let sweep = sweep_plan(base, spread, seed, noise_seeds, include_base)?.with_precision(precision);
     let n = self::count(start, count)?;
     let serial = threads == Some(1);
     let work = |out: &mut [SweepRun], cancel: &AtomicBool| {
@@ -149,7 +152,7 @@ pub(crate) fn coefficient_chunk<'py>(
 /// the scenario's plant), "noise_seed": (count,)}`; the worst run has the largest ranking
 /// (diverged runs `+∞`, empty windows the largest finite float).
 #[pyfunction]
-#[pyo3(signature = (sc, spread, seed, start, count, threads=None, noise_seeds=1, include_base=false))]
+#[pyo3(signature = (sc, spread, seed, start, count, threads=None, noise_seeds=1, include_base=false, precision="f64"))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_chunk<'py>(
     py: Python<'py>,
@@ -161,8 +164,9 @@ pub fn sweep_chunk<'py>(
     threads: Option<usize>,
     noise_seeds: u64,
     include_base: bool,
+    precision: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    coefficient_chunk(py, &sc.scenario(), spread, seed, start, count, threads, noise_seeds, include_base)
+    coefficient_chunk(py, &sc.scenario(), spread, seed, start, count, threads, noise_seeds, include_base, precision)
 }
 
 fn compile(sc: &LoadedScenario, keys: &[String], draws: Option<(f64, u64)>) -> PyResult<ParamSweep> {

@@ -41,10 +41,18 @@ def test_grid_needs_no_n(backend):  # noqa: F811
         (["--n", "2", "--param", "bogus=1:2"], "bogus"),
         (["--n", "2", "--scheduler", "local:x"], "local:N"),
         (["--n", "2", "--chunk", "0"], "--chunk"),
+        (["--n", "2", "--param", "k=1:2", "--precision", "f32"], "--precision"),
     ],
 )
 def test_sweep_user_errors(backend, args, fragment):  # noqa: F811
     assert_user_error(run(backend, "sweep", "ch7-circle", *args), fragment)
+
+
+def test_single_precision_sweep(backend):  # noqa: F811
+    base = ["sweep", "ch7-circle", "--controller", "smc", "--n", "4", "--seed", "3", "--set", "duration=0.5"]
+    single, double = run(backend, *base, "--precision", "f32"), run(backend, *base)
+    assert single.returncode == 0 and double.returncode == 0, single.stderr
+    assert ", in f32" in single.stdout and ", in f32" not in double.stdout
 
 
 def test_local_scheduler(backend):  # noqa: F811

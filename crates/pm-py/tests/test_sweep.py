@@ -104,3 +104,31 @@ def test_controller_and_noise_options():
     assert s.controller == "ismc"
     t = pmctl.sweep("ch7-circle", 4, controller="ismc", duration=0.3)
     assert not np.array_equal(s.metrics["max_error_total"], t.metrics["max_error_total"])
+
+
+def test_smc_sweep_in_lanes_reproduces_every_run_one_at_a_time():
+    # ch7-circle with the SMC runs in SIMD lanes (pm_sim::lanes): each run's metrics are the
+    # ones `simulate` gives for that run's scenario alone, to the bit, in f64 and in f32.
+    for precision in ("f64", "f32"):
+        s = pmctl.sweep("ch7-circle", 9, spread=0.6, seed=4, controller="smc", duration=2.0,
+                        precision=precision)
+        assert s.precision == precision
+        sc = pmctl._pmctl.LoadedScenario.load("ch7-circle", "smc", None, None, {"duration": 2.0})
+        for i in (0, 4, 8):
+            alone = pmctl.simulate(toml_loads(sc.drawn(0.6, 4, i, 1).to_toml()), seed=None, precision=precision)
+            for k, v in alone.metrics.items():
+                assert np.array_equal(np.asarray(v), s.metrics[k][i], equal_nan=True), (precision, i, k)
+
+
+def test_f32_sweeps_are_close_to_f64_and_not_the_same():
+    kw = dict(spread=0.5, seed=2, controller="smc", duration=3.0)
+    a, b = pmctl.sweep("ch7-circle", 32, **kw), pmctl.sweep("ch7-circle", 32, precision="f32", **kw)
+    assert np.array_equal(a.coefficients, b.coefficients)
+    ea, eb = a.metrics["max_error"], b.metrics["max_error"]
+    assert not np.array_equal(ea, eb), "an f32 sweep must run in f32"
+    # Single precision moves the tracking errors (~0.05 rad) by far less than a percent.
+    assert np.max(np.abs(ea - eb) / ea) < 1e-2
+    with pytest.raises(pmctl.PmctlError, match="precision"):
+        pmctl.sweep("ch7-circle", 4, precision="f16")
+    with pytest.raises(pmctl.PmctlError, match="precision"):
+        pmctl.sweep("ch8-circle", 4, params={"k": [10.0, 20.0]}, precision="f32")

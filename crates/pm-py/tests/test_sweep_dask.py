@@ -114,3 +114,12 @@ def test_a_worker_killed_mid_sweep_gives_the_same_result(cluster):
     same(local, out["remote"])
     assert victim not in client.scheduler_info()["workers"]  # it did die; its chunks ran elsewhere
     client.wait_for_workers(2, timeout=120)
+
+
+def test_dask_f32_sweep_equals_the_local_one(cluster):
+    _, client = cluster
+    kw = dict(spread=0.4, seed=6, controller="smc", precision="f32", **SHORT)
+    local = pmctl.sweep("ch7-circle", 19, **kw)
+    remote = pmctl.sweep("ch7-circle", 19, client=client, chunk=5, **kw)
+    same(local, remote)
+    assert local.precision == remote.precision == "f32"

@@ -8,6 +8,8 @@ pub mod closed_loop;
 pub mod config;
 pub mod error;
 pub mod label;
+#[cfg(feature = "lanes")]
+pub mod lanes;
 pub mod metrics;
 #[cfg(feature = "toml")]
 pub mod param_sweep;

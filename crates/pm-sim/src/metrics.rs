@@ -296,17 +296,47 @@ fn sqrt(x: f64) -> f64 {
     <f64 as nalgebra::ComplexField>::sqrt(x)
 }
 
-impl<T: Real, const N: usize, const M: usize, O: ControlOutput<T, N, M>> Sink<T, N, M, O> for MetricsAccumulator<N> {
-    fn record(&mut self, r: &StepRecord<T, N, M, O>) {
-        let a = r.output.actuation();
-        let t = r.t.to_f64();
-        let in_window = t >= self.m.transient - 1e-9;
+/// What the metrics read of one period, reduced to `f64` and flags: what
+/// [`MetricsAccumulator::record_period`] takes from a [`StepRecord`] or from a lane of
+/// several runs stepped at once (`crate::lanes`), so that both accumulate the same way.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PeriodMetrics<const N: usize> {
+    /// `t_k` (s).
+    pub t: f64,
+    /// Tracking error `θ − θ*` per joint, formed in the run's precision.
+    pub error: [f64; N],
+    /// The applied command per joint.
+    pub command: [f64; N],
+    /// Joints on an end stop at `t_k`.
+    pub at_stop: [bool; N],
+    /// Any muscle's set point was clamped to its limits.
+    pub saturated: bool,
+    /// Any applied pressure was outside the valid 206.8–620.5 kPa (compared in the run's
+    /// precision, [`outside_valid_pressure`]).
+    pub outside_valid_pressure: bool,
+    /// The controller reported a fault.
+    pub fault: bool,
+    /// The reference was unreachable.
+    pub reference_fault: bool,
+}
+
+/// Whether `p` is outside the valid pressures (with 1e-9 kPa of slack), in precision `T`.
+#[inline(always)]
+pub fn outside_valid_pressure<T: Real>(p: T) -> bool {
+    let (lo, hi) = (T::lit(PRESSURE_MIN_KPA - 1e-9), T::lit(PRESSURE_MAX_KPA + 1e-9));
+    (p < lo) | (p > hi)
+}
+
+impl<const N: usize> MetricsAccumulator<N> {
+    /// Accumulates one period.
+    #[inline(always)]
+    pub fn record_period(&mut self, r: &PeriodMetrics<N>) {
+        let in_window = r.t >= self.m.transient - 1e-9;
         if in_window {
             self.m.window_periods += 1;
         }
-        let mut command = [0.0; N];
         for i in 0..N {
-            let e = (r.state.position[i] - r.reference.position[i]).to_f64();
+            let e = r.error[i];
             let ae = if e.is_finite() { e.abs() } else { f64::INFINITY };
             self.m.max_error_total[i] = self.m.max_error_total[i].max(ae);
             self.m.iae[i] += ae * self.dt;
@@ -314,8 +344,7 @@ impl<T: Real, const N: usize, const M: usize, O: ControlOutput<T, N, M>> Sink<T,
                 self.m.max_error[i] = self.m.max_error[i].max(ae);
                 self.sq_error[i] += e * e;
             }
-            let c = a.command[i].to_f64();
-            command[i] = c;
+            let c = r.command[i];
             self.sq_command[i] += c * c;
             if let Some(last) = self.last_command {
                 self.variation[i] += (c - last[i]).abs();
@@ -324,17 +353,33 @@ impl<T: Real, const N: usize, const M: usize, O: ControlOutput<T, N, M>> Sink<T,
                 self.stop_count[i] += 1;
             }
         }
-        self.last_command = Some(command);
+        self.last_command = Some(r.command);
         // Counted without branches: saturation comes and goes from one period to the next.
-        self.limit_count += usize::from(a.saturated.iter().fold(false, |any, s| any | *s));
-        let (lo, hi) = (T::lit(PRESSURE_MIN_KPA - 1e-9), T::lit(PRESSURE_MAX_KPA + 1e-9));
-        self.invalid_count += usize::from(a.pressures.iter().fold(false, |any, p| any | (*p < lo) | (*p > hi)));
-        if !a.faults.is_empty() {
+        self.limit_count += usize::from(r.saturated);
+        self.invalid_count += usize::from(r.outside_valid_pressure);
+        if r.fault {
             self.m.fault_periods += 1;
         }
         if r.reference_fault {
             self.m.reference_fault_periods += 1;
         }
         self.m.periods += 1;
+    }
+}
+
+impl<T: Real, const N: usize, const M: usize, O: ControlOutput<T, N, M>> Sink<T, N, M, O> for MetricsAccumulator<N> {
+    #[inline(always)]
+    fn record(&mut self, r: &StepRecord<T, N, M, O>) {
+        let a = r.output.actuation();
+        self.record_period(&PeriodMetrics {
+            t: r.t.to_f64(),
+            error: core::array::from_fn(|i| (r.state.position[i] - r.reference.position[i]).to_f64()),
+            command: core::array::from_fn(|i| a.command[i].to_f64()),
+            at_stop: r.at_stop,
+            saturated: a.saturated.iter().fold(false, |any, s| any | *s),
+            outside_valid_pressure: a.pressures.iter().fold(false, |any, p| any | outside_valid_pressure(*p)),
+            fault: !a.faults.is_empty(),
+            reference_fault: r.reference_fault,
+        });
     }
 }

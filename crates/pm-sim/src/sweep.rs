@@ -11,6 +11,9 @@
 //! under several perturbation sequences). With the defaults (`n = 1`, no base) run `i` is
 //! draw `i` under the scenario's `sim.seed`.
 
+#[cfg(feature = "lanes")]
+extern crate alloc;
+
 use pm_model::random::CoefficientSampler;
 use pm_model::{MuscleCoefficients, Real};
 
@@ -18,10 +21,31 @@ use crate::error::ScenarioError;
 use crate::metrics::Metrics;
 use core::sync::atomic::{AtomicBool, Ordering};
 
+#[cfg(feature = "lanes")]
+use crate::lanes::runs::LaneLoop;
 #[cfg(feature = "std")]
 use crate::replay::ReferenceTable;
 use crate::run::run_scenario_until;
 use crate::scenario::{CoefficientSet, PlantSpec, Scenario};
+
+/// The precision a sweep simulates its runs in (the metrics are accumulated in `f64`
+/// either way).
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Double precision (the default).
+    #[default]
+    F64,
+    /// Single precision, as a microcontroller's FPU runs the controller.
+    F32,
+}
+
+/// The lanes of an `f64` sweep (`crate::lanes`; docs/sweeps.md, "SIMD lanes").
+#[cfg(feature = "lanes")]
+pub type LanesF64 = wide::f64x2;
+
+/// The lanes of an `f32` sweep.
+#[cfg(feature = "lanes")]
+pub type LanesF32 = wide::f32x4;
 
 /// What a sweep draws.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -34,6 +58,11 @@ pub struct CoefficientSweep {
     pub noise_seeds: u64,
     /// Whether plant 0 is the scenario's own (then plant `p ≥ 1` is draw `p − 1`).
     pub include_base: bool,
+    /// The precision of the runs.
+    pub precision: Precision,
+    /// Whether runs the SIMD lanes cover are stepped several at once (with the `lanes`
+    /// feature; the same results to the bit as one at a time).
+    pub lanes: bool,
 }
 
 /// One run of a sweep.
@@ -71,7 +100,7 @@ impl CoefficientSweep {
     /// A sweep of draws under the scenario's `sim.seed`; the spread is checked by a first draw.
     pub fn try_new(base: &Scenario, spread: f64, seed: u64) -> Result<Self, ScenarioError> {
         base.with_drawn_coefficients(spread, seed, 0)?;
-        Ok(Self { spread, seed, noise_seeds: 1, include_base: false })
+        Ok(Self { spread, seed, noise_seeds: 1, include_base: false, precision: Precision::F64, lanes: true })
     }
 
     /// This sweep over `noise_seeds ≥ 1` noise seeds per plant.
@@ -86,6 +115,18 @@ impl CoefficientSweep {
     /// This sweep with (or without) the scenario's own plant as plant 0.
     pub fn with_base(mut self, include_base: bool) -> Self {
         self.include_base = include_base;
+        self
+    }
+
+    /// This sweep in precision `precision`.
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.precision = precision;
+        self
+    }
+
+    /// This sweep with (`true`, the default) or without SIMD lanes.
+    pub fn with_lanes(mut self, lanes: bool) -> Self {
+        self.lanes = lanes;
         self
     }
 
@@ -145,9 +186,11 @@ impl CoefficientSweep {
         Ok(SweepRun { metrics: out.metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed })
     }
 
-    /// Runs `start, start + 1, …` into `out` in order, one after the other, until `cancel`
-    /// is set. Allocation-free without `std`; with it, the path's references are recorded
-    /// once for all the runs (the `replay` module; the same metrics to the bit).
+    /// Runs `start, start + 1, …` into `out` in order, on this thread, until `cancel` is
+    /// set: several at once in SIMD lanes where they cover the scenario (the `lanes`
+    /// feature), otherwise one after the other. Allocation-free without `std`; with it, the
+    /// path's references are recorded once for all the runs (the `replay` module; the same
+    /// metrics to the bit).
     pub fn run_into(
         &self,
         base: &Scenario,
@@ -155,16 +198,26 @@ impl CoefficientSweep {
         out: &mut [SweepRun],
         cancel: &AtomicBool,
     ) -> Result<(), ScenarioError> {
+        #[cfg(feature = "lanes")]
+        if let Some(done) = self.run_lanes(base, start, out, cancel, false) {
+            return done;
+        }
         #[cfg(feature = "std")]
-        let table = ReferenceTable::for_runs(base, out.len());
+        let table = match self.precision {
+            Precision::F64 => ReferenceTable::for_runs(base, out.len()),
+            Precision::F32 => None,
+        };
         for (i, slot) in (start..).zip(out.iter_mut()) {
             #[cfg(feature = "std")]
             {
-                *slot = self.run_replayed(base, i, table.as_ref(), cancel)?;
+                *slot = self.run_scalar(base, i, table.as_ref(), cancel)?;
             }
             #[cfg(not(feature = "std"))]
             {
-                *slot = self.run_until::<f64>(base, i, cancel)?;
+                *slot = match self.precision {
+                    Precision::F64 => self.run_until::<f64>(base, i, cancel)?,
+                    Precision::F32 => self.run_until::<f32>(base, i, cancel)?,
+                };
             }
         }
         Ok(())
@@ -180,11 +233,111 @@ impl CoefficientSweep {
         cancel: &AtomicBool,
     ) -> Result<(), ScenarioError> {
         use rayon::prelude::*;
-        let table = ReferenceTable::for_runs(base, out.len());
+        #[cfg(feature = "lanes")]
+        if let Some(done) = self.run_lanes(base, start, out, cancel, true) {
+            return done;
+        }
+        let table = match self.precision {
+            Precision::F64 => ReferenceTable::for_runs(base, out.len()),
+            Precision::F32 => None,
+        };
         out.par_iter_mut().enumerate().try_for_each(|(i, slot)| {
-            *slot = self.run_replayed(base, start + i as u64, table.as_ref(), cancel)?;
+            *slot = self.run_scalar(base, start + i as u64, table.as_ref(), cancel)?;
             Ok(())
         })
+    }
+
+    /// Run `index` one at a time in the sweep's precision (in `f64` replayed from `table`).
+    #[cfg(feature = "std")]
+    fn run_scalar(
+        &self,
+        base: &Scenario,
+        index: u64,
+        table: Option<&ReferenceTable>,
+        cancel: &AtomicBool,
+    ) -> Result<SweepRun, ScenarioError> {
+        match self.precision {
+            Precision::F64 => self.run_replayed(base, index, table, cancel),
+            Precision::F32 => self.run_until::<f32>(base, index, cancel),
+        }
+    }
+
+    /// The runs in SIMD lanes (on rayon's pool if `parallel`), or `None` where the lanes do
+    /// not cover `base` (or the sweep has them off, or there is a single run).
+    #[cfg(feature = "lanes")]
+    fn run_lanes(
+        &self,
+        base: &Scenario,
+        start: u64,
+        out: &mut [SweepRun],
+        cancel: &AtomicBool,
+        parallel: bool,
+    ) -> Option<Result<(), ScenarioError>> {
+        if !self.lanes || out.len() < 2 {
+            return None;
+        }
+        match self.precision {
+            Precision::F64 => {
+                Some(self.in_lanes(&LaneLoop::<LanesF64>::for_scenario(base)?, base, start, out, cancel, parallel))
+            }
+            Precision::F32 => {
+                Some(self.in_lanes(&LaneLoop::<LanesF32>::for_scenario(base)?, base, start, out, cancel, parallel))
+            }
+        }
+    }
+
+    #[cfg(feature = "lanes")]
+    fn in_lanes<V: crate::lanes::Lanes>(
+        &self,
+        lanes: &LaneLoop<V>,
+        base: &Scenario,
+        start: u64,
+        out: &mut [SweepRun],
+        cancel: &AtomicBool,
+        parallel: bool,
+    ) -> Result<(), ScenarioError>
+    where
+        LaneLoop<V>: Sync,
+    {
+        let chunk =
+            |c: usize, chunk: &mut [SweepRun]| self.lane_chunk(lanes, base, start + (c * V::L) as u64, chunk, cancel);
+        #[cfg(feature = "rayon")]
+        if parallel {
+            use rayon::prelude::*;
+            return out.par_chunks_mut(V::L).enumerate().try_for_each(|(c, runs)| chunk(c, runs));
+        }
+        let _ = parallel;
+        out.chunks_mut(V::L).enumerate().try_for_each(|(c, runs)| chunk(c, runs))
+    }
+
+    /// Runs `start, …` (at most `L`) together in lanes; a run the lanes do not finish runs
+    /// alone (rare: without a reference table).
+    #[cfg(feature = "lanes")]
+    fn lane_chunk<V: crate::lanes::Lanes>(
+        &self,
+        lanes: &LaneLoop<V>,
+        base: &Scenario,
+        start: u64,
+        out: &mut [SweepRun],
+        cancel: &AtomicBool,
+    ) -> Result<(), ScenarioError> {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(ScenarioError::Interrupted);
+        }
+        let scenarios: alloc::vec::Vec<Option<Scenario>> =
+            (start..).take(out.len()).map(|i| self.scenario(base, i).ok()).collect();
+        let metrics = lanes.metrics(&scenarios);
+        for (i, ((slot, sc), m)) in out.iter_mut().zip(&scenarios).zip(metrics).enumerate() {
+            let index = start + i as u64;
+            *slot = match (sc, m) {
+                (Some(sc), Some(metrics)) => {
+                    let (draw, noise_seed) = self.plan(base, index);
+                    SweepRun { metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed }
+                }
+                _ => self.run_scalar(base, index, None, cancel)?,
+            };
+        }
+        Ok(())
     }
 
     /// Run `index` in `f64`, its reference replayed from `table` when there is one.

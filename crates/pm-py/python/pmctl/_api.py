@@ -195,6 +195,7 @@ def sweep(
     noise_seeds: int = 1,
     client: Any = None,
     chunk: Optional[int] = None,
+    precision: str = "f64",
     **overrides: Any,
 ) -> SweepResult:
     """Runs ``n`` closed loops in parallel in Rust (GIL released), keeping the metrics only.
@@ -224,8 +225,20 @@ def sweep(
     uncertainty) unless it is swept, so the worst run is reproduced by
     ``simulate(tomllib.loads(result.worst_scenario_toml), seed=None)``. The rig's tables
     (``sensor``, ``valve``, ``faults``, ``switch``, ``supervisor``) as for :func:`simulate`.
+
+    ``precision`` (``"f64"``, or ``"f32"`` as a microcontroller's FPU computes) is that of
+    the coefficient sweep's runs; the metrics are ``float64`` either way, and the worst run
+    is reproduced by :func:`simulate` with the same ``precision``. Where the SIMD lanes
+    cover the scenario (the two-joint SMC with constant laws and the ideal rig, e.g.
+    ``ch7-circle`` with ``controller="smc"``), several runs are stepped at once, with the
+    same metrics to the bit as one at a time (docs/sweeps.md, "SIMD lanes").
     """
     seed = _integer("seed", seed, 0, MAX_SEED)
+    if precision not in ("f64", "f32", "float64", "float32"):
+        raise PmctlError(f"precision must be \"f64\" or \"f32\", got {precision!r}")
+    precision = "f32" if precision in ("f32", "float32") else "f64"
+    if params is not None and precision != "f64":
+        raise PmctlError("`precision` applies to a coefficient sweep: a parameter sweep runs in f64")
     per_draw = _integer("noise_seeds", noise_seeds, 1, 2**31 - 1)
     if params is None:
         if design is not None:
@@ -274,14 +287,14 @@ def sweep(
         except ImportError:
             raise PmctlError("`client` needs dask.distributed: pip install 'pmctl[dask]'") from None
         size = chunk if chunk is not None else _sweeps.dask_chunk(n, _client_threads(client))
-        _sweeps.run_dask(client, sc, n, size, spread, seed, keys, table, show, collector, per_draw)
+        _sweeps.run_dask(client, sc, n, size, spread, seed, keys, table, show, collector, per_draw, precision)
     else:
         size = chunk if chunk is not None else (max(1, int(CHUNK)) if show else min(n, MAX_CHUNK))
         bar = _Progress(n) if show else None
         if keys is None:
             assert spread is not None
             def call(start: int, count: int) -> Dict[str, Any]:
-                return sc.sweep(spread, seed, start, count, per_draw)
+                return sc.sweep(spread, seed, start, count, per_draw, False, precision)
         else:
             assert table is not None
             def call(start: int, count: int) -> Dict[str, Any]:
@@ -323,4 +336,5 @@ def sweep(
         design=None if keys is None else ("random" if design is None else design),
         ranking=collector.ranking,
         joints=sc.joints,
+        precision=precision,
     )

@@ -81,4 +81,6 @@ def describe(sw: Any) -> Tuple[str, str]:
     design = f"design {sw.design} over {', '.join(sw.params)}" if sw.params else ""
     if getattr(sw, "noise_seeds", 1) > 1:
         spread += f", each draw under {sw.noise_seeds} noise seeds"
+    if getattr(sw, "precision", "f64") != "f64":
+        spread += f", in {sw.precision}"
     return spread, design

@@ -109,6 +109,7 @@ def sweep_chunk(
     threads: Optional[int] = None,
     noise_seeds: int = 1,
     include_base: bool = False,
+    precision: str = "f64",
 ) -> Dict[str, Any]: ...
 def param_sweep_chunk(
     sc: LoadedScenario,
@@ -154,7 +155,14 @@ class LoadedScenario:
     def run_metrics(self, precision: str = "f64") -> Dict[str, Any]: ...
     def info(self) -> Dict[str, Any]: ...
     def sweep(
-        self, spread: float, seed: int, start: int, count: int, noise_seeds: int = 1, include_base: bool = False
+        self,
+        spread: float,
+        seed: int,
+        start: int,
+        count: int,
+        noise_seeds: int = 1,
+        include_base: bool = False,
+        precision: str = "f64",
     ) -> Dict[str, Any]: ...
     def __reduce__(self) -> Tuple[Any, Tuple[str]]: ...
 

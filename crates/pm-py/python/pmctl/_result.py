@@ -237,6 +237,8 @@ class SweepResult(_sweep_result.SweepColumns):
     design: Optional[str] = None
     ranking: Optional[np.ndarray] = None
     joints: Optional[int] = None
+    #: The precision the runs were simulated in (``"f64"`` or ``"f32"``).
+    precision: str = "f64"
 
     @property
     def worst_params(self) -> Dict[str, float]:

@@ -53,14 +53,15 @@ def run_chunk(
     values: Optional[np.ndarray],
     threads: Optional[int],
     noise_seeds: int = 1,
+    precision: str = "f64",
 ) -> Dict[str, Any]:
     """One chunk: ``count`` runs from ``start`` (a Dask task calls this on a worker; ``sc``
     may be the scenario's TOML text); a coefficient sweep runs each draw under
-    ``noise_seeds`` noise seeds."""
+    ``noise_seeds`` noise seeds, in ``precision``."""
     sc = _scenario(sc)
     if keys is None:
         spread = float(spread if spread is not None else 0.0)
-        return _pmctl.sweep_chunk(sc, spread, seed, start, count, threads, noise_seeds)
+        return _pmctl.sweep_chunk(sc, spread, seed, start, count, threads, noise_seeds, False, precision)
     if values is None:
         raise PmctlError("internal: a parameter chunk without its values")
     return _pmctl.param_sweep_chunk(sc, keys, values, start, spread, seed, threads)
@@ -168,6 +169,7 @@ def run_dask(
     show_progress: bool,
     collector: Collector,
     noise_seeds: int = 1,
+    precision: str = "f64",
 ) -> None:
     """Submits one task per chunk (``client.submit``; the scenario as its TOML text, loaded
     once per worker process), gathers them as they finish and
@@ -186,7 +188,8 @@ def run_dask(
         count = min(chunk, n - start)
         values = None if table is None else np.ascontiguousarray(table[start:start + count])
         key = f"pmctl-sweep-{token}-{start}"
-        live[key] = client.submit(run_packed_chunk, text, spread, seed, start, count, keys, values, 1, noise_seeds, key=key)
+        live[key] = client.submit(run_packed_chunk, text, spread, seed, start, count, keys, values, 1, noise_seeds,
+                                  precision, key=key)
         starts[key] = start
     bar = _show_dask_progress(client, list(live.values())) if show_progress else None
     try:

@@ -495,17 +495,20 @@ def _cmd_sweep(args) -> int:
         raise UsageError("--noise-seeds must be at least 1")
     if args.noise_seeds is not None and args.noise_seeds > 1 and params:
         raise UsageError("--noise-seeds applies to a coefficient sweep; sweep the seed with --param seed=... instead")
+    if args.precision == "f32" and params:
+        raise UsageError("--precision f32 applies to a coefficient sweep: a parameter sweep runs in f64")
     overrides = parse_set(args.set)
     scenario = _resolve_scenario(args.scenario)
     for path, flag in ((args.plot, "--plot"), (args.json, "--json"), (args.worst_toml, "--worst-toml"),
                        (args.parquet, "--parquet")):
         _check_output(path, flag)
     flags: dict = dict(spread=args.spread, seed=args.seed, controller=args.controller, noise_dbw=args.noise_dbw,
-                       progress=args.progress, design=args.design, chunk=args.chunk, noise_seeds=args.noise_seeds)
+                       progress=args.progress, design=args.design, chunk=args.chunk, noise_seeds=args.noise_seeds,
+                       precision=args.precision)
     _split_overrides(overrides, flags, ("controller", "noise_dbw", "seed"),
                      {"n": "--n", "spread": "--spread", "progress": "--progress", "params": "--param",
                       "design": "--design", "client": "--scheduler", "chunk": "--chunk",
-                      "noise_seeds": "--noise-seeds"})
+                      "noise_seeds": "--noise-seeds", "precision": "--precision"})
     kwargs = {k: v for k, v in flags.items() if v is not None}
     if params:
         kwargs["params"] = params
@@ -889,6 +892,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run the chunks on a Dask cluster: a scheduler address (tcp://host:8786) or local:N "
                         "(a local cluster of N worker processes); needs pip install 'pmctl[dask]'")
     p.add_argument("--chunk", type=int, metavar="N", help="runs per chunk (a Dask task; default: automatic)")
+    p.add_argument("--precision", choices=("f64", "f32"), default=None,
+                   help="precision of a coefficient sweep's runs (default f64; metrics are f64 either way)")
     p.add_argument("--noise-seeds", type=int, metavar="K",
                    help="run every coefficient draw under K noise seeds, sim.seed ... sim.seed+K-1 (default 1)")
     p.add_argument("--parquet", metavar="FILE", help="write every run's parameters and metrics as Parquet "
