@@ -7,6 +7,7 @@ mod common;
 use std::sync::atomic::AtomicBool;
 
 use pm_sim::lanes::runs::LaneLoop;
+use pm_sim::replay::ReferenceTable;
 use pm_sim::sweep::{CoefficientSweep, LanesF32, LanesF64, Precision, SweepRun};
 use pm_sim::{ControllerKind, MetricValue, Metrics, Scenario, ScenarioName};
 
@@ -65,6 +66,14 @@ fn the_chapter_7_smc_sweep_has_lanes_and_the_fuzzy_one_not() {
     assert!(LaneLoop::<LanesF64>::for_scenario(&fsmc).is_none(), "a fuzzy bandwidth has no lanes");
     let ismc = Scenario::builtin(ScenarioName::Ch8Circle);
     assert!(LaneLoop::<LanesF64>::for_scenario(&ismc).is_none());
+    // Runs longer than the reference table go one at a time (with the loop's interrupt checks).
+    let mut long = smc(ScenarioName::Ch7Circle);
+    long.sim.duration = ReferenceTable::MAX_PERIODS as f64 * long.sim.dt;
+    assert!(LaneLoop::<LanesF64>::for_scenario(&long).is_some());
+    long.sim.duration += 2.0 * long.sim.dt;
+    assert!(LaneLoop::<LanesF64>::for_scenario(&long).is_none());
+    let lanes = LaneLoop::<LanesF32>::for_scenario(&smc(ScenarioName::Ch7Circle)).unwrap();
+    assert!(lanes.metrics(&[]).is_empty());
 }
 
 #[test]

@@ -92,9 +92,9 @@ pub struct Held<V> {
 /// Each lane's four muscle sets `F0, F1, K0, K1, B0i, B1i, B0d, B1d`.
 pub type Coefficients<V> = [[V; 8]; 4];
 
-/// The coefficients of `arms` (up to `L`; missing lanes repeat the first arm).
+/// The coefficients of `arms` (one to `L`; lanes past them repeat the last arm).
 pub fn coefficients<V: Lanes>(arms: &[Arm2<V::S>]) -> Coefficients<V> {
-    let sets: [[[V::S; 8]; 4]; 8] =
+    let sets: [[[V::S; 8]; 4]; super::runs::MAX_LANES] =
         core::array::from_fn(|i| arms[i.min(arms.len() - 1)].muscles().map(|m| m.as_array()));
     core::array::from_fn(|j| core::array::from_fn(|c| V::from_fn(|i| sets[i][j][c])))
 }

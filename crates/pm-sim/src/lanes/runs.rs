@@ -23,6 +23,7 @@ use super::Lanes;
 use crate::error::ScenarioError;
 use crate::metrics::{outside_valid_pressure, Metrics, MetricsAccumulator, PeriodMetrics};
 use crate::record::Diagnostics;
+use crate::replay::ReferenceTable;
 use crate::scenario::{ControllerSpec, LoopParts, LoopVisitor, PlantSpec, ReferenceSpec, Scenario};
 
 /// Most lanes of a vector (`f32x8`).
@@ -107,10 +108,16 @@ impl<T: Real> LoopVisitor<T> for Read {
 impl<V: Lanes> LaneLoop<V> {
     /// The lanes of `base`'s loop, or `None` where they do not cover it: they take the
     /// two-joint arm on a path, under the SMC with constant laws and the nominal allocation,
-    /// with the ideal rig, one RK4 step per period, no heat drift, no scheduled switch.
+    /// with the ideal rig, one RK4 step per period, no heat drift, no scheduled switch, and
+    /// runs of at most [`ReferenceTable::MAX_PERIODS`] periods (the lanes hold every
+    /// period's reference and check for Ctrl-C between runs only; longer runs go one at a
+    /// time, with the table's first periods and the loop's own interrupt checks).
     pub fn for_scenario(base: &Scenario) -> Option<Self> {
+        // L ≤ 32 lane bits in a `u32`, and the noise draws' array.
+        const { assert!(V::L <= MAX_LANES) };
         let sim = &base.sim;
-        let plain = base.switch.is_none()
+        let plain = base.periods() <= ReferenceTable::MAX_PERIODS
+            && base.switch.is_none()
             && base.sensor.is_none()
             && base.valve.is_none()
             && base.faults.is_empty()
@@ -140,6 +147,9 @@ impl<V: Lanes> LaneLoop<V> {
     /// which the caller runs alone.
     pub fn metrics(&self, runs: &[Option<Scenario>]) -> Vec<Option<Metrics<2>>> {
         let n = runs.len().min(V::L);
+        if n == 0 {
+            return Vec::new();
+        }
         // Each lane's plant, as its scalar run builds it; a lane without one runs alone.
         let mut rerun = 0u32;
         let mut plants: Vec<Arm2<V::S>> = Vec::with_capacity(n);
