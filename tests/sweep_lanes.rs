@@ -74,6 +74,13 @@ fn the_chapter_7_smc_sweep_has_lanes_and_the_fuzzy_one_not() {
     assert!(LaneLoop::<LanesF64>::for_scenario(&long).is_none());
     let lanes = LaneLoop::<LanesF32>::for_scenario(&smc(ScenarioName::Ch7Circle)).unwrap();
     assert!(lanes.metrics(&[]).is_empty());
+    // More runs than lanes: one entry a run, those past the first L left to the caller.
+    let sc = smc(ScenarioName::Ch7Circle);
+    let sw = CoefficientSweep::try_new(&sc, 0.5, 0).unwrap();
+    let drawn: Vec<Option<Scenario>> = (0..6).map(|i| sw.scenario(&sc, i).ok()).collect();
+    let got = lanes.metrics(&drawn);
+    assert_eq!(got.len(), 6);
+    assert!(got[..4].iter().all(Option::is_some) && got[4..].iter().all(Option::is_none));
 }
 
 #[test]

@@ -180,10 +180,15 @@ impl CoefficientSweep {
         if cancel.load(Ordering::Relaxed) {
             return Err(ScenarioError::Interrupted);
         }
-        let (draw, noise_seed) = self.plan(base, index);
         let sc = self.scenario(base, index)?;
         let out = run(&sc)?;
-        Ok(SweepRun { metrics: out.metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed })
+        Ok(self.sweep_run(base, index, &sc, out.metrics))
+    }
+
+    /// Run `index`'s record: its scenario `sc`'s drawn muscles and its `metrics`.
+    fn sweep_run(&self, base: &Scenario, index: u64, sc: &Scenario, metrics: Metrics<2>) -> SweepRun {
+        let (draw, noise_seed) = self.plan(base, index);
+        SweepRun { metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed }
     }
 
     /// Runs `start, start + 1, …` into `out` in order, on this thread, until `cancel` is
@@ -330,10 +335,7 @@ impl CoefficientSweep {
         for (i, ((slot, sc), m)) in out.iter_mut().zip(&scenarios).zip(metrics).enumerate() {
             let index = start + i as u64;
             *slot = match (sc, m) {
-                (Some(sc), Some(metrics)) => {
-                    let (draw, noise_seed) = self.plan(base, index);
-                    SweepRun { metrics, coefficients: sc.coefficient_sets().1, draw, noise_seed }
-                }
+                (Some(sc), Some(metrics)) => self.sweep_run(base, index, sc, metrics),
                 _ => self.run_scalar(base, index, None, cancel)?,
             };
         }

@@ -141,15 +141,16 @@ impl<V: Lanes> LaneLoop<V> {
         })
     }
 
-    /// The metrics of `runs` (at most `L`: variants of the base that differ in their muscle
-    /// sets and `sim.seed` only), stepped together; `None` for a run the lanes did not
-    /// finish (no scenario, one that does not build, or one that left the lanes' ground),
-    /// which the caller runs alone.
+    /// The metrics of `runs` (variants of the base that differ in their muscle sets and
+    /// `sim.seed` only), the first `L` stepped together; one entry a run, `None` for a run
+    /// the lanes did not finish (no scenario, one that does not build, one that left the
+    /// lanes' ground, or one past the first `L`), which the caller runs alone.
     pub fn metrics(&self, runs: &[Option<Scenario>]) -> Vec<Option<Metrics<2>>> {
         let n = runs.len().min(V::L);
         if n == 0 {
             return Vec::new();
         }
+        let beyond = core::iter::repeat_n(None, runs.len() - n);
         // Each lane's plant, as its scalar run builds it; a lane without one runs alone.
         let mut rerun = 0u32;
         let mut plants: Vec<Arm2<V::S>> = Vec::with_capacity(n);
@@ -171,7 +172,8 @@ impl<V: Lanes> LaneLoop<V> {
         }
         let coefficients = coefficients::<V>(&plants);
         let accumulators = self.run_lanes(&coefficients, &mut noise, n, &mut rerun);
-        accumulators.iter().enumerate().map(|(i, a)| (rerun & (1 << i) == 0).then(|| a.finish(false))).collect()
+        let finished = accumulators.iter().enumerate().map(|(i, a)| (rerun & (1 << i) == 0).then(|| a.finish(false)));
+        finished.chain(beyond).collect()
     }
 
     /// The loop of `n` lanes: their metrics; lanes that leave the lanes' ground are added to
